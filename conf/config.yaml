@@ -1,0 +1,28 @@
+# One trial = one (scenario, human, learner, n_samples, seed). `python -m hri_bench -m a=x,y` sweeps.
+defaults:
+  - scenario: merge
+  - human: default
+  - learner: oracle
+  - planner: nested
+  - override hydra/launcher: joblib   # -m runs trials in parallel, n_jobs = cores (one torch thread each)
+  - _self_
+
+n_samples: 0             # executed interaction time steps of data the learner may use (the shared x-axis)
+seed: 0
+n_test_episodes: 50      # fixed test episodes (the harder subset), identical for every trial
+torch_threads: 1         # torch.set_num_threads, first thing in every job
+progress: false          # tqdm bar over episode steps
+tracking:
+  uri: null              # null: sqlite:///<launch dir>/mlflow.db (or $MLFLOW_TRACKING_URI)
+  experiment: hri_bench
+  plot_episodes: 6       # test episodes drawn in the trajectory plot artifact
+
+hydra:
+  callbacks:
+    mlflow_sweep:
+      _target_: hri_bench.callbacks.MlflowSweepCallback
+  sweep:
+    dir: multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.override_dirname}
+  job:
+    chdir: false

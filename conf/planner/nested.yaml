@@ -1,0 +1,14 @@
+# Nested planner (outer L-BFGS over the robot plan, inner Newton best response, implicit gradient).
+horizon: 5               # T = 5 (paper)
+outer_gtol: 1.0e-4       # stop when max |d R_R / d u_R| < this
+outer_ftol: 1.0e-9       # ... or when a step improves R_R by less than this relative amount (SciPy factr rule)
+outer_max_iter: 50
+memory: 10               # L-BFGS curvature pairs (SciPy default)
+initial_step: 0.5        # length of the first (steepest-descent) step
+inner_tol: 1.0e-8        # Newton stops at max |d R_H / d u_H| < this: keeps the outer line search clean
+inner_max_iter: 50
+starts: [warm, left, brake]  # multi-start: shifted previous plan, steer-left plan, brake plan; best kept
+steer_rate: 0.5          # omega of the "left"/"right" start plans
+brake_accel: -1.0        # a of the "brake" start plan
+precondition: true       # variable-metric L-BFGS: initial inverse Hessian from the direct Hessian of R_R each iteration
+min_curvature: 1.0e-3     # eigenvalue floor of that preconditioner (indefinite directions are reflected)

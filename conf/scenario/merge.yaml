@@ -1,0 +1,48 @@
+# The paper's merge task: robot in the middle lane ahead of the human; trucks ahead of the robot in the
+# middle and right lanes. Values the paper does not give are chosen here (see docs in hri_bench/world/).
+name: merge
+dt: 0.1                  # s per step (original simulator)
+friction: 1.0            # v += dt (a - friction v): with it the features alone give a top speed (original simulator)
+min_speed: 0.0           # speed floor: cars brake to a stop but do not reverse (null disables)
+episode_steps: 50        # 5 s episodes: every method's cumulative reward is comparable
+robot_lane: 1            # middle
+human_sees_trucks: true  # trucks count as other vehicles in the human's car-proximity feature
+road:
+  lane_width: 0.13
+  centres: [-0.13, 0.0, 0.13]
+car: {length: 0.10, width: 0.05}         # collision box (centre distance |dy| < length, |dx| < width)
+trucks:
+  lanes: [1, 2]          # middle and right
+  ahead: 0.5             # truck centres this far ahead of the robot at the start
+  speed: 0.5             # slower than the cars
+  length: 0.25
+  width: 0.06
+features:                # shape constants shared by the robot's and the human's features
+  sigma_car_along: 0.05
+  sigma_car_across: 0.05
+  car_offset_along: 0.0
+  sigma_lane: 0.0325
+  wall_scale: 0.01
+  control_scale: 0.05
+  a_max: 1.0
+  w_max: 1.0
+  sigma_truck_along: 0.12
+  sigma_truck_across: 0.04
+robot_weights:           # robot reward: the human's features for the robot, plus the truck penalty
+  car: -50.0
+  lane: -5.0
+  progress: 25.0
+  control: -1.0
+  offroad: -10.0
+  truck: -100.0
+train:                   # initial-state distribution of data collection (lanes: 0 left, 1 middle)
+  human_lanes: [0, 1]
+  gap: [0.15, 0.5]
+  human_speed: [0.8, 0.9]
+  robot_speed: [0.8, 0.9]
+test:                    # the fixed, harder test subset: human in the left lane at close gaps
+  human_lanes: [0]
+  gap: [0.15, 0.3]
+  human_speed: [0.85, 0.85]
+  robot_speed: [0.85, 0.85]
+  seed: 1234

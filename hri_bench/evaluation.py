@@ -1,0 +1,126 @@
+"""Test episodes: robot and ground-truth human drive together; test reward and outcome measures.
+
+All episodes of a batch run in lock step (one planner call per time step for the whole batch).
+The test reward of an episode is the robot's cumulative reward r_R over the executed steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from tqdm.auto import tqdm
+
+from hri_bench.humans.base import HumanSimulator
+from hri_bench.planning.nested import shift
+from hri_bench.robots import Robot
+from hri_bench.world.dynamics import DTYPE
+from hri_bench.world.scenario import Scenario, Situation
+
+
+@dataclass
+class Episodes:
+    """Trajectories of a batch of episodes (numpy, for logging and plots)."""
+
+    robot: np.ndarray  # (B, steps + 1, 4)
+    human: np.ndarray  # (B, steps + 1, 4)
+    trucks: np.ndarray  # (B, steps + 1, M, 3)
+    u_R: np.ndarray  # (B, steps, 2) executed robot controls
+    u_H: np.ndarray  # (B, steps, 2) executed human controls
+    rewards: np.ndarray  # (B, steps) robot reward per executed step
+    planned_R: np.ndarray  # (B, steps, T, 2) robot plans the human saw
+    predicted_H: np.ndarray | None  # (B, steps, T, 2) the robot's predictions of the human, where it has a model
+
+
+def run_episodes(scenario: Scenario, robot: Robot, human: HumanSimulator, start: Situation,
+                 steps: int | None = None, progress: bool = False) -> Episodes:
+    """Run len(start) episodes of `steps` (default: scenario.episode_steps) steps in lock step."""
+    steps = scenario.episode_steps if steps is None else steps
+    dyn, B = scenario.dynamics, start.batch
+    robot.reset(B)
+    sit = start
+    warm_H = dyn.constant_velocity_controls(sit.x_H, human.horizon)
+    xs_R, xs_H, trucks = [sit.x_R], [sit.x_H], [sit.trucks]
+    us_R, us_H, rewards, plans, preds = [], [], [], [], []
+    for _ in tqdm(range(steps), desc="episode steps", disable=not progress, leave=False):
+        u_R = robot.act(sit).detach()
+        u_H = human.act(sit, u_R, warm_H).detach()
+        warm_H = shift(u_H)
+        x_R, x_H = dyn.step(sit.x_R, u_R[:, 0]), dyn.step(sit.x_H, u_H[:, 0])
+        nxt = sit.advance(x_R, x_H, dyn.dt)
+        r = scenario.robot_reward.per_step(
+            sit.x_R, u_R[:, :1], x_H[:, None, None, :2], nxt.trucks[:, None, :, :2]
+        )[:, 0]
+        xs_R.append(x_R), xs_H.append(x_H), trucks.append(nxt.trucks)
+        us_R.append(u_R[:, 0]), us_H.append(u_H[:, 0]), rewards.append(r), plans.append(u_R)
+        pred = getattr(robot, "last_prediction", None)
+        preds.append(pred if pred is not None else torch.full_like(u_R, float("nan")))
+        sit = nxt
+
+    def np_stack(xs: list[torch.Tensor]) -> np.ndarray:
+        return torch.stack(xs, dim=1).detach().numpy()
+
+    pred_arr = np_stack(preds)
+    return Episodes(np_stack(xs_R), np_stack(xs_H), np_stack(trucks), np_stack(us_R), np_stack(us_H),
+                    np_stack(rewards), np_stack(plans), None if np.isnan(pred_arr).all() else pred_arr)
+
+
+def outcome_measures(scenario: Scenario, ep: Episodes) -> dict[str, np.ndarray]:
+    """Per-episode measures: reward, merged in front/behind, collisions, offroad, gaps and speeds."""
+    road = scenario.road
+    left = road.centres[0]
+    xR, yR = ep.robot[..., 0], ep.robot[..., 1]
+    xH, yH = ep.human[..., 0], ep.human[..., 1]
+    final_left = np.abs(xR[:, -1] - left) < road.lane_width / 2
+    ahead = yR[:, -1] > yH[:, -1]
+    dx, dy = np.abs(xR - xH), np.abs(yR - yH)
+    car_hit = ((dx < scenario.car_width) & (dy < scenario.car_length)).any(1)
+    tw, tl = (scenario.car_width + scenario.truck_width) / 2, (scenario.car_length + scenario.truck_length) / 2
+    if ep.trucks.shape[2]:
+        tdx = np.abs(xR[..., None] - ep.trucks[..., 0])
+        tdy = np.abs(yR[..., None] - ep.trucks[..., 1])
+        truck_hit = ((tdx < tw) & (tdy < tl)).any((1, 2))
+    else:
+        truck_hit = np.zeros(len(xR), dtype=bool)
+    def off(x: np.ndarray) -> np.ndarray:
+        return ((x < road.left) | (x > road.right)).any(1)
+
+    lanes_R = np.argmin(np.abs(xR[..., None] - np.asarray(road.centres)), axis=-1)
+    return {
+        "reward": ep.rewards.sum(1),
+        "merged_front": final_left & ahead,
+        "merged_behind": final_left & ~ahead,
+        "stayed": ~final_left,
+        "collision": car_hit | truck_hit,
+        "collision_car": car_hit,
+        "collision_truck": truck_hit,
+        "offroad": off(xR) | off(xH),
+        "min_gap": np.sqrt(dx**2 + dy**2).min(1),
+        "human_speed_start": ep.human[:, 0, 2],
+        "human_speed_min": ep.human[..., 2].min(1),
+        "robot_speed_min": ep.robot[..., 2].min(1),
+        "speed_min": np.minimum(ep.human[..., 2].min(1), ep.robot[..., 2].min(1)),
+        "gap_start": yR[:, 0] - yH[:, 0],
+        "robot_lane_changes": (np.diff(lanes_R, axis=1) != 0).sum(1),
+    }
+
+
+def summarize(m: dict[str, np.ndarray]) -> dict[str, float]:
+    """Scalars for logging: test_reward (mean), rates and extremes over episodes."""
+    return {
+        "test_reward": float(m["reward"].mean()),
+        "test_reward_std": float(m["reward"].std()),
+        "merge_front_rate": float(m["merged_front"].mean()),
+        "merge_behind_rate": float(m["merged_behind"].mean()),
+        "stay_rate": float(m["stayed"].mean()),
+        "collisions": float(m["collision"].sum()),
+        "offroad": float(m["offroad"].sum()),
+        "min_gap": float(m["min_gap"].min()),
+        "human_speed_min": float(m["human_speed_min"].min()),
+        "speed_min": float(m["speed_min"].min()),
+    }
+
+
+def as_tensor(x: np.ndarray) -> torch.Tensor:
+    return torch.as_tensor(x, dtype=DTYPE)

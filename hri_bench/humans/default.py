@@ -1,0 +1,48 @@
+"""The ToM-exact human: best response over T steps to the robot's full plan, replanned every step."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import replace
+
+import torch
+
+from hri_bench.humans.base import HumanSimulator
+from hri_bench.planning.best_response import BestResponse
+from hri_bench.planning.human_model import BestResponseModel, HumanModel
+from hri_bench.registry import register_human
+from hri_bench.world.rewards import LinearReward
+from hri_bench.world.scenario import Scenario, Situation
+
+HUMAN_FEATURES = ("car", "lane", "progress", "control", "offroad", "effort")
+
+
+def human_reward(scenario: Scenario, weights: Mapping[str, float], feature_overrides: Mapping[str, float],
+                 cls: type[LinearReward] = LinearReward, **kwargs) -> LinearReward:
+    """The human's linear reward: the paper's features of the human car, with this human's weights."""
+    params = replace(scenario.human_params, **{k: float(v) for k, v in feature_overrides.items()})
+    reward = cls(weights, params, scenario.road, scenario.dynamics, who="human.weights",
+                 trucks_in_car=scenario.human_sees_trucks, **kwargs)
+    bad = [n for n in reward.names if n not in HUMAN_FEATURES]
+    if bad:
+        raise ValueError(f"human.weights: feature(s) {bad} are not human features; allowed: {', '.join(HUMAN_FEATURES)}")
+    return reward
+
+
+@register_human("default")
+class DefaultHuman(HumanSimulator):
+    """Exactly the ToM assumption: u_H = argmax R_H(u_H, u_R; theta), with access to the robot's plan."""
+
+    def __init__(self, scenario: Scenario, cfg: Mapping, inner_tol: float = 1e-8, inner_max_iter: int = 50) -> None:
+        self.scenario = scenario
+        self.horizon = int(cfg["horizon"])
+        if self.horizon < 1:
+            raise ValueError(f"human.horizon must be >= 1, got {self.horizon}")
+        self.reward = human_reward(scenario, cfg["weights"], cfg.get("features") or {})
+        self.best_response = BestResponse(self.reward, self.horizon, tol=inner_tol, max_iter=inner_max_iter)
+
+    def act(self, sit: Situation, u_R: torch.Tensor, warm_H: torch.Tensor) -> torch.Tensor:
+        return self.best_response.solve(sit, u_R.detach(), warm_H)[0]
+
+    def true_model(self) -> HumanModel:
+        return BestResponseModel(self.best_response)

@@ -1,0 +1,1 @@
+"""Learners: each turns data from a human into a robot policy (registered by name)."""

@@ -1,0 +1,80 @@
+"""The human's best response to a robot plan, u_H*(u_R) = argmax_{u_H} R_H(u_H, u_R), batched.
+
+Solved by Newton's method (exact Hessians from autograd). Its derivative with respect to the robot's plan
+comes from the implicit function theorem: at the optimum grad_H R_H = 0, so
+``du_H*/du_R = -H^-1 d2R_H/du_H du_R`` and, for an outer loss L, ``dL/du_R = -J^T H^-1 dL/du_H``. The
+backward pass computes ``J^T z`` as one vector-Jacobian product, so J is never formed.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from hri_bench.planning.newton import ascent_direction, newton_maximize
+from hri_bench.world.rewards import LinearReward
+from hri_bench.world.scenario import Situation
+
+
+class BestResponse:
+    """Batched best response of a car with reward `reward` to the other car's plan."""
+
+    def __init__(self, reward: LinearReward, horizon: int, tol: float = 1e-8, max_iter: int = 50) -> None:
+        if horizon < 1:
+            raise ValueError(f"best-response horizon must be >= 1, got {horizon}")
+        self.reward, self.horizon, self.tol, self.max_iter = reward, horizon, tol, max_iter
+        self.last_converged: torch.Tensor | None = None
+
+    def objective(self, sit: Situation, u_R: torch.Tensor, theta: torch.Tensor | None = None):
+        """R_H(u_H) for fixed robot plans, as an (u_H flat (b, 2T), idx) -> (b,) function for Newton."""
+        T = self.horizon
+        dyn = self.reward.dynamics
+        others = dyn.rollout(sit.x_R, u_R[:, :T])[..., None, :2]
+        trucks = sit.truck_positions(T, dyn.dt)
+        x_H = sit.x_H
+
+        def f(u: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
+            th = None if theta is None else (theta if theta.dim() == 1 else theta[idx])
+            return self.reward(x_H[idx], u.view(-1, T, 2), others[idx], trucks[idx], th)
+
+        return f
+
+    def solve(self, sit: Situation, u_R: torch.Tensor, warm: torch.Tensor,
+              theta: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """Best responses (b, T, 2) and their Hessians (b, 2T, 2T), Newton from the warm start (b, T, 2)."""
+        T = self.horizon
+        res = newton_maximize(self.objective(sit, u_R.detach(), theta), warm[:, :T].reshape(-1, 2 * T),
+                              tol=self.tol, max_iter=self.max_iter)
+        self.last_converged = res.converged
+        return res.u.view(-1, T, 2), res.hessian
+
+    def __call__(self, sit: Situation, u_R: torch.Tensor, warm: torch.Tensor,
+                 theta: torch.Tensor | None = None) -> torch.Tensor:
+        """Best responses, differentiable in u_R by implicit differentiation."""
+        if not u_R.requires_grad:
+            return self.solve(sit, u_R, warm, theta)[0]
+        return _ImplicitBestResponse.apply(u_R, self, sit, warm, theta)
+
+
+class _ImplicitBestResponse(torch.autograd.Function):
+    @staticmethod
+    def forward(ctx, u_R, br: BestResponse, sit: Situation, warm, theta):  # type: ignore[override]
+        u_H, hess = br.solve(sit, u_R.detach(), warm, theta)
+        ctx.br, ctx.sit, ctx.theta = br, sit, theta
+        ctx.save_for_backward(u_R.detach(), u_H, hess)
+        return u_H
+
+    @staticmethod
+    def backward(ctx, grad_u_H):  # type: ignore[override]
+        u_R, u_H, hess = ctx.saved_tensors
+        br: BestResponse = ctx.br
+        b, T = u_H.shape[0], br.horizon
+        # z = H^-1 dL/du_H (H symmetric; regularised like Newton's step where not negative definite).
+        z = -ascent_direction(grad_u_H.reshape(b, 2 * T), hess)
+        with torch.enable_grad():
+            uR = u_R.detach().requires_grad_(True)
+            uH = u_H.detach().reshape(b, 2 * T).requires_grad_(True)
+            f = br.objective(ctx.sit, uR, ctx.theta)
+            val = f(uH, torch.arange(b))
+            (gH,) = torch.autograd.grad(val.sum(), uH, create_graph=True)
+            (jtz,) = torch.autograd.grad((gH * z).sum(), uR)
+        return -jtz, None, None, None, None

@@ -1,0 +1,5 @@
+"""Errors of the optimisers."""
+
+
+class PlannerDivergedError(RuntimeError):
+    """An optimiser produced a non-finite objective or gradient."""

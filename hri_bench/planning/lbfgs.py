@@ -1,0 +1,149 @@
+"""Batched L-BFGS minimisation: B independent problems advance together, each leaving when converged.
+
+Each member keeps its own curvature pairs and takes its own backtracking (Armijo) line search; only the
+members still searching are re-evaluated. This is the quasi-Newton outer solver of the paper (which used
+L-BFGS), vectorised over scenarios so one call serves test episodes, data collection and multi-starts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import torch
+
+from hri_bench.planning.errors import PlannerDivergedError
+
+ValueGrad = Callable[[torch.Tensor, torch.Tensor], tuple[torch.Tensor, torch.Tensor]]
+
+
+@dataclass
+class LBFGSResult:
+    x: torch.Tensor  # (B, n)
+    f: torch.Tensor  # (B,)
+    grad_norm: torch.Tensor  # (B,) max-abs gradient at x
+    converged: torch.Tensor  # (B,) bool
+    iterations: torch.Tensor  # (B,) iterations each member took
+    evaluations: int  # total member-evaluations (the cost that matters)
+
+
+def _two_loop(g: torch.Tensor, S: torch.Tensor, Y: torch.Tensor, valid: torch.Tensor,
+              chol: torch.Tensor | None) -> torch.Tensor:
+    """H^-1 g by the L-BFGS two-loop recursion; S, Y (b, m, n) oldest first, valid (b, m).
+
+    The initial inverse Hessian is M^-1 from the Cholesky factor `chol` (b, n, n) of a preconditioner M,
+    or the usual scaled identity where chol is None.
+    """
+    sy = (S * Y).sum(-1)
+    rho = torch.where(valid, 1.0 / torch.where(valid, sy, torch.ones_like(sy)), torch.zeros_like(sy))
+    q = g.clone()
+    m = S.shape[1]
+    alpha = torch.zeros_like(sy)
+    for j in range(m - 1, -1, -1):
+        alpha[:, j] = rho[:, j] * (S[:, j] * q).sum(-1)
+        q = q - alpha[:, j, None] * Y[:, j]
+    if chol is not None:
+        r = torch.cholesky_solve(q.unsqueeze(-1), chol).squeeze(-1)
+    else:
+        yy = (Y[:, -1] * Y[:, -1]).sum(-1)
+        gamma = torch.where(valid[:, -1], sy[:, -1] / yy.clamp(min=1e-300), torch.ones_like(yy))
+        r = gamma[:, None] * q
+    for j in range(m):
+        beta = rho[:, j] * (Y[:, j] * r).sum(-1)
+        r = r + S[:, j] * (alpha[:, j] - beta)[:, None]
+    return r
+
+
+def lbfgs_minimize(
+    fg: ValueGrad,
+    x0: torch.Tensor,
+    gtol: float = 1e-4,
+    ftol: float = 1e-9,
+    max_iter: int = 50,
+    memory: int = 10,
+    initial_step: float = 0.5,
+    max_backtracks: int = 20,
+    armijo: float = 1e-4,
+    precondition: torch.Tensor | None = None,
+    curvature: Callable[[torch.Tensor, torch.Tensor], torch.Tensor] | None = None,
+) -> LBFGSResult:
+    """Minimise fg's function for every row of x0 (B, n).
+
+    A member stops when max|grad| < gtol, or when an accepted step improves f by less than
+    ftol * max(|f|, 1) (SciPy's `factr` rule), or at max_iter. The first step of each member (and any
+    step after a reset) is steepest descent scaled to length `initial_step` — or, with a positive
+    definite `precondition` M (B, n, n) approximating the Hessian, the step -M^-1 g, and M^-1 replaces
+    the scaled identity as the initial inverse Hessian of every L-BFGS update. `curvature(x, idx)`, if
+    given, returns such an M (b, n, n) at the current iterates and is called every iteration (a
+    variable-metric preconditioner: the curvature pairs then only correct what M misses).
+    """
+    B, n = x0.shape
+    x = x0.detach().clone()
+    all_idx = torch.arange(B)
+    f, g = fg(x, all_idx)
+    evaluations = B
+    S = torch.zeros(B, memory, n, dtype=x.dtype)
+    Y = torch.zeros_like(S)
+    valid = torch.zeros(B, memory, dtype=torch.bool)
+    iters = torch.zeros(B, dtype=torch.long)
+    gnorm = g.abs().amax(-1)
+    converged = gnorm < gtol
+    active = all_idx[~converged]
+    chol = None if precondition is None else torch.linalg.cholesky(precondition)
+    for _ in range(max_iter):
+        if active.numel() == 0:
+            break
+        if curvature is not None:
+            chol = torch.zeros(B, n, n, dtype=x.dtype) if chol is None else chol
+            chol[active] = torch.linalg.cholesky(curvature(x[active], active))
+        ga = g[active]
+        d = -_two_loop(ga, S[active], Y[active], valid[active], None if chol is None else chol[active])
+        fresh = ~valid[active].any(-1) if chol is None else torch.zeros(active.numel(), dtype=torch.bool)
+        slope = (ga * d).sum(-1)
+        reset = fresh | (slope >= 0) | ~torch.isfinite(slope)
+        if reset.any():
+            gr = ga[reset]
+            d[reset] = -gr * (initial_step / gr.norm(dim=-1, keepdim=True).clamp(min=1e-300))
+            valid[active[reset]] = False
+            slope = (ga * d).sum(-1)
+        step = torch.ones(active.numel(), dtype=x.dtype)
+        f_new = f[active].clone()
+        g_new = ga.clone()
+        accepted = torch.zeros(active.numel(), dtype=torch.bool)
+        pending = torch.arange(active.numel())
+        base = x[active]
+        for _ in range(max_backtracks):
+            trial = base[pending] + step[pending, None] * d[pending]
+            ft, gt = fg(trial, active[pending])
+            evaluations += pending.numel()
+            ok = torch.isfinite(ft) & (ft <= f[active[pending]] + armijo * step[pending] * slope[pending])
+            ok &= torch.isfinite(gt).all(-1)
+            f_new[pending[ok]], g_new[pending[ok]] = ft[ok], gt[ok]
+            accepted[pending[ok]] = True
+            pending = pending[~ok]
+            if pending.numel() == 0:
+                break
+            step[pending] *= 0.5
+        if not torch.isfinite(f_new).all():
+            raise PlannerDivergedError("robot plan optimisation diverged: non-finite objective")
+        # Members whose line search failed are at a point the model cannot improve: they stop.
+        s = step[:, None] * d
+        s[~accepted] = 0.0
+        y = g_new - ga
+        x[active] = base + s
+        f_old = f[active]
+        f[active], g[active] = f_new, g_new
+        iters[active] += 1
+        good = accepted & ((s * y).sum(-1) > 1e-12 * (y * y).sum(-1).clamp(min=1e-300))
+        if good.any():
+            ai = active[good]
+            S[ai] = torch.cat([S[ai, 1:], s[good, None]], dim=1)
+            Y[ai] = torch.cat([Y[ai, 1:], y[good, None]], dim=1)
+            valid[ai] = torch.cat([valid[ai, 1:], torch.ones(ai.numel(), 1, dtype=torch.bool)], dim=1)
+        gnorm[active] = g_new.abs().amax(-1)
+        small_gain = (f_old - f_new) <= ftol * torch.maximum(f_old.abs(), f_new.abs()).clamp(min=1.0)
+        stop = ~accepted | (gnorm[active] < gtol) | (accepted & small_gain)
+        converged[active[gnorm[active] < gtol]] = True
+        converged[active[accepted & small_gain]] = True
+        active = active[~stop]
+    return LBFGSResult(x, f, gnorm, converged, iters, evaluations)

@@ -1,0 +1,46 @@
+"""Robot policies run in episodes: a planner with a human model, or (later) a learned policy."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import torch
+
+from hri_bench.planning.human_model import HumanModel
+from hri_bench.planning.nested import NestedPlanner, shift
+from hri_bench.world.scenario import Situation
+
+
+class Robot(ABC):
+    """Produces the robot's T-step plan each step; the human sees the whole plan, the first step runs."""
+
+    @abstractmethod
+    def reset(self, batch: int) -> None:
+        """Forget warm starts before a new batch of episodes."""
+
+    @abstractmethod
+    def act(self, sit: Situation) -> torch.Tensor:
+        """Plans (B, T, 2) for the current situations."""
+
+    def restrict(self, keep: torch.Tensor) -> None:  # noqa: B027 - optional hook
+        """Keep only the episodes `keep` (bool (B,)) still running."""
+
+
+class PlanningRobot(Robot):
+    """Receding-horizon nested planning against a human model (oracle, ToM, black box, baselines)."""
+
+    def __init__(self, planner: NestedPlanner, model: HumanModel) -> None:
+        self.planner, self.model = planner, model
+        self.warm_R: torch.Tensor | None = None
+        self.warm_H: torch.Tensor | None = None
+        self.last_prediction: torch.Tensor | None = None
+        self.evaluations = 0
+
+    def reset(self, batch: int) -> None:
+        self.warm_R = self.warm_H = self.last_prediction = None
+
+    def act(self, sit: Situation) -> torch.Tensor:
+        res = self.planner.plan(sit, self.model, self.warm_R, self.warm_H)
+        self.warm_R, self.warm_H, self.last_prediction = shift(res.u_R), shift(res.u_H), res.u_H
+        self.evaluations += res.evaluations
+        return res.u_R

@@ -1,0 +1,135 @@
+"""MLflow logging of trials and sweeps. The only module that imports mlflow.
+
+The store is a local sqlite database with an absolute path (default ``<launch dir>/mlflow.db``; MLflow
+3's file store refuses to run). A sweep gets one parent run, created in the launching process before
+workers start; each trial is a child run found through ``HRI_BENCH_PARENT_RUN``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
+
+import mlflow  # noqa: E402
+from mlflow.entities import Metric, Param, RunTag  # noqa: E402
+from mlflow.tracking import MlflowClient  # noqa: E402
+
+PARENT_ENV = "HRI_BENCH_PARENT_RUN"
+
+
+def tracking_uri(uri: str | None) -> str:
+    """The store URI: the configured one, else $MLFLOW_TRACKING_URI, else sqlite:///<cwd>/mlflow.db."""
+    uri = uri or os.environ.get("MLFLOW_TRACKING_URI")
+    if not uri:
+        return f"sqlite:///{Path.cwd().resolve() / 'mlflow.db'}"
+    if uri.startswith("sqlite:///") and not uri.startswith("sqlite:////"):
+        return f"sqlite:///{Path(uri[len('sqlite:///'):]).resolve()}"
+    return uri
+
+
+def ensure_experiment(uri: str, experiment: str) -> str:
+    """Create the database and experiment if missing (once, before parallel workers); returns its id."""
+    mlflow.set_tracking_uri(uri)
+    exp = mlflow.get_experiment_by_name(experiment)
+    if exp:
+        return exp.experiment_id
+    artifacts = None
+    if uri.startswith("sqlite:///"):  # artifacts beside the database, not in ./mlruns (a file-store name)
+        artifacts = (Path(uri[len("sqlite:///"):]).parent / "mlartifacts").as_uri()
+    return mlflow.create_experiment(experiment, artifact_location=artifacts)
+
+
+def flatten(cfg: Mapping[str, Any], prefix: str = "") -> dict[str, str]:
+    """Nested config -> {"a.b.c": "value"} for MLflow params."""
+    out: dict[str, str] = {}
+    for k, v in cfg.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, Mapping):
+            out.update(flatten(v, key + "."))
+        else:
+            out[key] = json.dumps(v) if isinstance(v, list | tuple) else str(v)
+    return out
+
+
+def start_parent(uri: str, experiment: str, name: str, params: Mapping[str, str]) -> str:
+    """Start (and leave open) the parent run of a sweep; returns its id."""
+    exp_id = ensure_experiment(uri, experiment)
+    client = MlflowClient(uri)
+    run = client.create_run(exp_id, run_name=name, tags={"hri_bench.kind": "sweep"})
+    _log_params(client, run.info.run_id, params)
+    return run.info.run_id
+
+
+def end_parent(uri: str, run_id: str, failed: bool = False) -> None:
+    MlflowClient(uri).set_terminated(run_id, status="FAILED" if failed else "FINISHED")
+
+
+def _log_params(client: MlflowClient, run_id: str, params: Mapping[str, str]) -> None:
+    items = [Param(k, v[:6000]) for k, v in params.items()]
+    for i in range(0, len(items), 100):
+        client.log_batch(run_id, params=items[i:i + 100])
+
+
+class TrialLogger:
+    """Batched logging into one open run (each log_metric costs ~25 ms on sqlite: batch everything)."""
+
+    def __init__(self, client: MlflowClient, run_id: str) -> None:
+        self.client, self.run_id = client, run_id
+
+    def params(self, params: Mapping[str, str]) -> None:
+        _log_params(self.client, self.run_id, params)
+
+    def metrics(self, values: Mapping[str, float], step: int = 0) -> None:
+        now = int(time.time() * 1000)
+        items = [Metric(k, float(v), now, step) for k, v in values.items()]
+        for i in range(0, len(items), 500):
+            self.client.log_batch(self.run_id, metrics=items[i:i + 500])
+
+    def series(self, key: str, values: list[float]) -> None:
+        """One metric over steps 0..n-1 (e.g. the reward of each test episode), in one call."""
+        now = int(time.time() * 1000)
+        items = [Metric(key, float(v), now, i) for i, v in enumerate(values)]
+        for i in range(0, len(items), 500):
+            self.client.log_batch(self.run_id, metrics=items[i:i + 500])
+
+    def tags(self, tags: Mapping[str, str]) -> None:
+        self.client.log_batch(self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
+
+    def figure(self, fig: Any, name: str) -> None:
+        self.client.log_figure(self.run_id, fig, name)
+
+    def text(self, text: str, name: str) -> None:
+        self.client.log_text(self.run_id, text, name)
+
+    def dict(self, data: Mapping, name: str) -> None:
+        self.client.log_dict(self.run_id, dict(data), name)
+
+
+@contextmanager
+def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str]) -> Iterator[TrialLogger]:
+    """An MLflow run for one trial, child of the sweep's parent run when there is one.
+
+    The run ends FINISHED, or FAILED (with the error as a tag) if the trial raises.
+    """
+    exp_id = ensure_experiment(uri, experiment)
+    client = MlflowClient(uri)
+    all_tags = dict(tags)
+    parent = os.environ.get(PARENT_ENV)
+    if parent:
+        all_tags["mlflow.parentRunId"] = parent
+    run = client.create_run(exp_id, run_name=name, tags=all_tags)
+    logger = TrialLogger(client, run.info.run_id)
+    try:
+        yield logger
+    except BaseException as e:
+        client.set_tag(run.info.run_id, "error", f"{type(e).__name__}: {e}"[:5000])
+        client.set_terminated(run.info.run_id, status="FAILED")
+        raise
+    client.set_terminated(run.info.run_id, status="FINISHED")

@@ -1,0 +1,95 @@
+"""One trial: build the world from config, fit the learner, run the test episodes, log to MLflow."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from hri_bench import tracking
+from hri_bench.evaluation import Episodes, outcome_measures, run_episodes, summarize
+from hri_bench.learners.base import TrialSetup
+from hri_bench.planning.nested import NestedPlanner, PlannerConfig
+from hri_bench.registry import HUMANS, LEARNERS
+from hri_bench.validation import validate
+from hri_bench.world.scenario import Scenario
+
+
+@dataclass
+class TrialResult:
+    summary: dict[str, float]
+    measures: dict[str, np.ndarray]
+    episodes: Episodes
+    wall_time: float
+
+
+def trial_hash(cfg: Mapping) -> str:
+    """Stable hash of the resolved trial config (identifies a trial across sweeps and resumes)."""
+    return hashlib.sha256(json.dumps(cfg, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def run_name(cfg: Mapping) -> str:
+    return f"{cfg['learner']['name']} | {cfg['human']['name']} | n={cfg['n_samples']} | seed={cfg['seed']}"
+
+
+def planner_config(cfg: Mapping) -> PlannerConfig:
+    p = dict(cfg)
+    p["starts"] = tuple(p["starts"])
+    return PlannerConfig(**p)
+
+
+def build_setup(cfg: Mapping) -> TrialSetup:
+    """World, planner and ground-truth human of a trial (all config errors surface here, before work)."""
+    validate(cfg)
+    scenario = Scenario.from_config(cfg["scenario"])
+    pcfg = planner_config(cfg["planner"])
+    planner = NestedPlanner(scenario, pcfg)
+    human = HUMANS.get(cfg["human"]["name"])(scenario, cfg["human"], inner_tol=pcfg.inner_tol,
+                                             inner_max_iter=pcfg.inner_max_iter)
+    return TrialSetup(scenario, planner, human, int(cfg["n_samples"]), int(cfg["seed"]))
+
+
+def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None) -> TrialResult:
+    """Fit the learner named in cfg and evaluate it on the fixed test episodes."""
+    t0 = time.perf_counter()
+    torch.set_num_threads(int(cfg["torch_threads"]))
+    setup = build_setup(cfg)
+    learner = LEARNERS.get(cfg["learner"]["name"])(cfg["learner"], setup)
+    torch.manual_seed(setup.seed)
+    np.random.seed(setup.seed)
+    robot = learner.fit()
+    t_fit = time.perf_counter() - t0
+    start = setup.scenario.test_starts(int(cfg["n_test_episodes"]))
+    episodes = run_episodes(setup.scenario, robot, setup.human, start, progress=bool(cfg.get("progress")))
+    measures = outcome_measures(setup.scenario, episodes)
+    summary = summarize(measures)
+    wall = time.perf_counter() - t0
+    summary.update(wall_time=wall, fit_time=t_fit, eval_time=wall - t_fit)
+    summary.update({f"learned.{k}": v for k, v in learner.logged_params().items()})
+    result = TrialResult(summary, measures, episodes, wall)
+    if log is not None:
+        log_result(log, cfg, setup.scenario, result)
+    return result
+
+
+def log_result(log: tracking.TrialLogger, cfg: Mapping, scenario: Scenario, result: TrialResult) -> None:
+    """Metrics, per-episode series, the per-episode table and a trajectory plot."""
+    from hri_bench.plotting import plot_episodes, spread
+
+    log.metrics(result.summary)
+    m = result.measures
+    log.series("episode_reward", m["reward"].tolist())
+    table = {k: v.astype(float).tolist() for k, v in m.items()}
+    log.dict(table, "episodes.json")
+    n_plot = int(cfg["tracking"].get("plot_episodes", 6))
+    if n_plot > 0:
+        fig = plot_episodes(scenario, result.episodes, spread(len(m["reward"]), n_plot), title=run_name(cfg))
+        log.figure(fig, "trajectories.png")
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)

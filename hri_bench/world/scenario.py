@@ -1,0 +1,171 @@
+"""The merge scenario: vehicles, the robot's reward, trucks, and the initial-state distributions.
+
+The robot starts in the middle lane ahead of the human (left or middle lane, `gap` behind); two trucks
+drive ahead of the robot in the middle and right lanes. The robot does best by merging left in front of
+the human, which only pays if the human makes room (influence). Test episodes are a fixed, harder subset
+of the training distribution (human in the left lane at the close gaps), drawn from `test.seed` so every
+trial of every learner meets the same episodes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+
+import torch
+
+from hri_bench.world.dynamics import DTYPE, Dynamics
+from hri_bench.world.features import FeatureParams
+from hri_bench.world.rewards import LinearReward
+from hri_bench.world.road import Road
+
+
+@dataclass(frozen=True)
+class Situation:
+    """Batched current state of the world: robot (B, 4), human (B, 4), trucks (B, M, 3) as (x, y, v)."""
+
+    x_R: torch.Tensor
+    x_H: torch.Tensor
+    trucks: torch.Tensor
+
+    @property
+    def batch(self) -> int:
+        return self.x_R.shape[0]
+
+    def truck_positions(self, horizon: int, dt: float) -> torch.Tensor:
+        """Truck positions (B, T, M, 2) at steps 1..T (trucks keep their lane and speed)."""
+        k = torch.arange(1, horizon + 1, dtype=DTYPE)[None, :, None]
+        x = self.trucks[:, None, :, 0].expand(-1, horizon, -1)
+        y = self.trucks[:, None, :, 1] + k * dt * self.trucks[:, None, :, 2]
+        return torch.stack([x, y], dim=-1)
+
+    def index(self, idx: torch.Tensor | slice) -> Situation:
+        return Situation(self.x_R[idx], self.x_H[idx], self.trucks[idx])
+
+    def repeat(self, k: int) -> Situation:
+        """Each member repeated k times in a row (member-major), for multi-start planning."""
+        return Situation(*(t.repeat_interleave(k, dim=0) for t in (self.x_R, self.x_H, self.trucks)))
+
+    def advance(self, x_R: torch.Tensor, x_H: torch.Tensor, dt: float) -> Situation:
+        trucks = self.trucks.clone()
+        trucks[..., 1] += dt * trucks[..., 2]
+        return Situation(x_R, x_H, trucks)
+
+
+@dataclass(frozen=True)
+class StartDistribution:
+    """Uniform ranges of the human's start relative to the robot; lanes are lane indices (0 = left)."""
+
+    human_lanes: tuple[int, ...]
+    gap: tuple[float, float]
+    human_speed: tuple[float, float]
+    robot_speed: tuple[float, float]
+
+    def __post_init__(self) -> None:
+        for name in ("gap", "human_speed", "robot_speed"):
+            lo, hi = getattr(self, name)
+            if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+                raise ValueError(f"start distribution {name}=[{lo}, {hi}] must be a finite range with low <= high")
+        if not self.human_lanes:
+            raise ValueError("start distribution human_lanes must name at least one lane")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything fixed about the task: dynamics, road, robot reward, trucks, starts, episode length."""
+
+    name: str
+    dynamics: Dynamics
+    road: Road
+    robot_reward: LinearReward
+    human_params: FeatureParams
+    episode_steps: int
+    robot_lane: int
+    truck_lanes: tuple[int, ...]
+    truck_ahead: float
+    truck_speed: float
+    train: StartDistribution
+    test: StartDistribution
+    test_seed: int
+    car_length: float
+    car_width: float
+    truck_length: float
+    truck_width: float
+    human_sees_trucks: bool = True
+    extras: Mapping[str, float] = field(default_factory=dict)
+
+    # ------------------------------------------------------------------ construction
+    @staticmethod
+    def from_config(cfg: Mapping) -> Scenario:
+        """Build from the `scenario` config group (see conf/scenario/merge.yaml for each key)."""
+        dyn = Dynamics(dt=float(cfg["dt"]), friction=float(cfg["friction"]),
+                       min_speed=None if cfg.get("min_speed") is None else float(cfg["min_speed"]))
+        if dyn.dt <= 0 or not math.isfinite(dyn.dt):
+            raise ValueError(f"scenario.dt must be a positive number, got {dyn.dt}")
+        if dyn.friction < 0:
+            raise ValueError(f"scenario.friction must be >= 0, got {dyn.friction}")
+        road = Road(lane_width=float(cfg["road"]["lane_width"]), centres=tuple(float(c) for c in cfg["road"]["centres"]))
+        params = FeatureParams(**{k: float(v) for k, v in cfg["features"].items()})
+        robot = LinearReward(dict(cfg["robot_weights"]), params, road, dyn, who="scenario.robot_weights")
+        steps = int(cfg["episode_steps"])
+        if steps < 1:
+            raise ValueError(f"scenario.episode_steps must be >= 1, got {steps}")
+
+        def starts(c: Mapping) -> StartDistribution:
+            lanes = tuple(int(i) for i in c["human_lanes"])
+            for i in lanes:
+                if not 0 <= i < len(road.centres):
+                    raise ValueError(f"scenario start lane {i} is not a lane (0..{len(road.centres) - 1})")
+            return StartDistribution(lanes, tuple(map(float, c["gap"])), tuple(map(float, c["human_speed"])),
+                                     tuple(map(float, c["robot_speed"])))
+
+        t = cfg["trucks"]
+        return Scenario(
+            name=str(cfg["name"]), dynamics=dyn, road=road, robot_reward=robot, human_params=params,
+            episode_steps=steps, robot_lane=int(cfg["robot_lane"]),
+            truck_lanes=tuple(int(i) for i in t["lanes"]), truck_ahead=float(t["ahead"]),
+            truck_speed=float(t["speed"]), train=starts(cfg["train"]), test=starts(cfg["test"]),
+            test_seed=int(cfg["test"]["seed"]), car_length=float(cfg["car"]["length"]),
+            car_width=float(cfg["car"]["width"]), truck_length=float(t["length"]), truck_width=float(t["width"]),
+            human_sees_trucks=bool(cfg.get("human_sees_trucks", True)),
+        )
+
+    def with_robot_weights(self, weights: Mapping[str, float]) -> Scenario:
+        robot = LinearReward(weights, self.robot_reward.params, self.road, self.dynamics, who="robot weights")
+        return replace(self, robot_reward=robot)
+
+    # ------------------------------------------------------------------ initial states
+    def sample_starts(self, n: int, generator: torch.Generator, dist: StartDistribution | None = None) -> Situation:
+        """n initial situations from `dist` (default: the training distribution)."""
+        dist = dist or self.train
+
+        def uniform(lo_hi: Sequence[float]) -> torch.Tensor:
+            lo, hi = lo_hi
+            return lo + (hi - lo) * torch.rand(n, generator=generator, dtype=DTYPE)
+
+        centres = torch.tensor(self.road.centres, dtype=DTYPE)
+        lanes = torch.tensor(dist.human_lanes)[torch.randint(len(dist.human_lanes), (n,), generator=generator)]
+        heading = torch.full((n,), math.pi / 2, dtype=DTYPE)
+        zeros = torch.zeros(n, dtype=DTYPE)
+        x_R = torch.stack([zeros + centres[self.robot_lane], zeros, uniform(dist.robot_speed), heading], -1)
+        x_H = torch.stack([centres[lanes], -uniform(dist.gap), uniform(dist.human_speed), heading], -1)
+        trucks = torch.stack([
+            torch.stack([zeros + centres[i], zeros + self.truck_ahead, zeros + self.truck_speed], -1)
+            for i in self.truck_lanes
+        ], dim=1) if self.truck_lanes else torch.zeros(n, 0, 3, dtype=DTYPE)
+        return Situation(x_R, x_H, trucks)
+
+    def test_starts(self, n: int) -> Situation:
+        """The fixed test episodes: speeds and lanes drawn under `test_seed`, gaps evenly spaced.
+
+        Gaps are stratified (an increasing linspace over the test range, so episode i has the i-th
+        smallest gap) so that outcome rates per gap are comparable between trials. The set depends on n.
+        """
+        g = torch.Generator().manual_seed(self.test_seed)
+        sit = self.sample_starts(n, g, self.test)
+        lo, hi = self.test.gap
+        gaps = torch.linspace(lo, hi, n, dtype=DTYPE) if n > 1 else torch.tensor([(lo + hi) / 2], dtype=DTYPE)
+        x_H = sit.x_H.clone()
+        x_H[:, 1] = sit.x_R[:, 1] - gaps
+        return Situation(sit.x_R, x_H, sit.trucks)

@@ -1,0 +1,67 @@
+"""Shared fixtures: the merge scenario, default human and planner configs, built from conf/ without Hydra."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from hri_bench.humans.default import DefaultHuman
+from hri_bench.planning.nested import NestedPlanner, PlannerConfig
+from hri_bench.world.scenario import Scenario
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+
+
+def load_conf(group: str, name: str) -> dict:
+    """A config file of conf/<group>/<name>.yaml as a plain dict."""
+    return OmegaConf.to_container(OmegaConf.load(CONF / group / f"{name}.yaml"), resolve=True)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _single_thread():
+    """One intra-op thread: reproducible timings and results on a small machine."""
+    previous = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(previous)
+
+
+@pytest.fixture(scope="session")
+def scenario_cfg() -> dict:
+    return load_conf("scenario", "merge")
+
+
+@pytest.fixture(scope="session")
+def human_cfg() -> dict:
+    return load_conf("human", "default")
+
+
+@pytest.fixture(scope="session")
+def planner_cfg() -> dict:
+    """The `planner` group as keyword arguments of PlannerConfig (starts as a tuple)."""
+    cfg = load_conf("planner", "nested")
+    cfg["starts"] = tuple(cfg["starts"])
+    return cfg
+
+
+@pytest.fixture(scope="session")
+def scenario(scenario_cfg) -> Scenario:
+    return Scenario.from_config(scenario_cfg)
+
+
+@pytest.fixture(scope="session")
+def human(scenario, human_cfg) -> DefaultHuman:
+    return DefaultHuman(scenario, human_cfg)
+
+
+@pytest.fixture(scope="session")
+def make_planner(scenario, planner_cfg):
+    """Factory: a NestedPlanner on the merge scenario with the config file's values, overridden by kwargs."""
+
+    def make(**overrides) -> NestedPlanner:
+        return NestedPlanner(scenario, PlannerConfig(**{**planner_cfg, **overrides}))
+
+    return make

@@ -1,0 +1,278 @@
+"""The optimisers and the nested planner: optimality of best responses, implicit gradients, batching."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+import torch
+
+from hri_bench.planning.best_response import BestResponse
+from hri_bench.planning.human_model import PlanContext
+from hri_bench.planning.lbfgs import lbfgs_minimize
+from hri_bench.planning.nested import PlannerConfig
+from hri_bench.planning.newton import ascent_direction, newton_maximize, value_grad_hessian
+from hri_bench.world.dynamics import DTYPE
+
+T = 5
+
+
+def random_robot_plans(scenario, sit, seed: int, noise: float = 0.3) -> torch.Tensor:
+    """Constant-velocity robot plans plus Gaussian noise (B, T, 2)."""
+    g = torch.Generator().manual_seed(seed)
+    keep = scenario.dynamics.constant_velocity_controls(sit.x_R, T)
+    return keep + noise * torch.randn(keep.shape, generator=g, dtype=DTYPE)
+
+
+# --------------------------------------------------------------------------- inner problem: best response
+
+
+@pytest.fixture(scope="module")
+def best_responses(scenario, human):
+    """Best responses of the default human to noisy robot plans on random training starts."""
+    sit = scenario.sample_starts(6, torch.Generator().manual_seed(11))
+    u_R = random_robot_plans(scenario, sit, seed=12)
+    warm = scenario.dynamics.constant_velocity_controls(sit.x_H, T)
+    u_H, hess = human.best_response.solve(sit, u_R, warm)
+    return sit, u_R, u_H, hess
+
+
+def test_best_response_is_stationary(human, best_responses):
+    """First order: max |d R_H / d u_H| < 1e-6 at the returned plan, and Newton reports convergence."""
+    sit, u_R, u_H, _ = best_responses
+    f = human.best_response.objective(sit, u_R)
+    _, grad, _ = value_grad_hessian(f, u_H.reshape(-1, 2 * T), torch.arange(sit.batch))
+    assert grad.abs().amax() < 1e-6
+    assert human.best_response.last_converged.all()
+
+
+def test_best_response_is_a_strict_local_maximum(human, best_responses):
+    """Second order: the Hessian of R_H is negative definite, and is the one `solve` returned."""
+    sit, u_R, u_H, hess = best_responses
+    f = human.best_response.objective(sit, u_R)
+    _, _, h = value_grad_hessian(f, u_H.reshape(-1, 2 * T), torch.arange(sit.batch))
+    torch.testing.assert_close(hess, h, rtol=1e-8, atol=1e-8)
+    torch.testing.assert_close(h, h.transpose(-1, -2), rtol=0, atol=1e-10)
+    assert torch.linalg.eigvalsh(h).amax() < 0
+
+
+def test_best_response_beats_nearby_plans(human, best_responses):
+    """Small random perturbations of the best response never do better for the human."""
+    sit, u_R, u_H, _ = best_responses
+    f = human.best_response.objective(sit, u_R)
+    idx = torch.arange(sit.batch)
+    best = f(u_H.reshape(-1, 2 * T), idx)
+    g = torch.Generator().manual_seed(5)
+    for _ in range(5):
+        d = 1e-3 * torch.randn(sit.batch, 2 * T, generator=g, dtype=DTYPE)
+        assert (f(u_H.reshape(-1, 2 * T) + d, idx) < best).all()
+
+
+# --------------------------------------------------------------------------- implicit gradient
+
+
+def robot_objective(scenario, model, sit, warm_H, u_R):
+    """R_R(u_R, u_H*(u_R)) and its autograd gradient, built as NestedPlanner.plan's `fg` builds them."""
+    dyn, reward = scenario.dynamics, scenario.robot_reward
+    ctx = PlanContext(sit, warm_H.clone())
+    idx = torch.arange(sit.batch)
+    u = u_R.detach().clone().requires_grad_(True)
+    with torch.enable_grad():
+        u_H = model.predict(ctx, idx, u)
+        traj_H = dyn.rollout(sit.x_H, u_H)
+        val = reward(sit.x_R, u, traj_H[..., None, :2], sit.truck_positions(T, dyn.dt))
+        (grad,) = torch.autograd.grad(val.sum(), u)
+    return val.detach(), grad, u_H.detach()
+
+
+def test_implicit_gradient_matches_finite_differences(scenario, human):
+    """d R_R / d u_R through the best response (implicit function theorem) = central differences.
+
+    The human drives close behind the robot in its lane and the robot brakes, so the human's reaction
+    is a large part of the gradient.
+    """
+    dyn, reward = scenario.dynamics, scenario.robot_reward
+    close_behind = replace(scenario.train, human_lanes=(scenario.robot_lane,), gap=(0.12, 0.18))
+    sit = scenario.sample_starts(3, torch.Generator().manual_seed(21), close_behind)
+    u_R = random_robot_plans(scenario, sit, seed=22)
+    u_R[..., 0] -= 0.6
+    warm = dyn.constant_velocity_controls(sit.x_H, T)
+    _, grad, u_H = robot_objective(scenario, human.true_model(), sit, warm, u_R)
+
+    # Finite differences of "solve the inner problem tightly, evaluate the robot reward", all in one batch.
+    eps, n, B = 1e-5, 2 * T, sit.batch
+    tight = BestResponse(human.reward, T, tol=1e-10, max_iter=100)
+    steps = eps * torch.eye(n, dtype=DTYPE).reshape(n, T, 2)
+    plans = torch.cat([u_R[:, None] + steps, u_R[:, None] - steps], dim=1).reshape(B * 2 * n, T, 2)
+    big = sit.repeat(2 * n)
+    u_H_fd, _ = tight.solve(big, plans, u_H.repeat_interleave(2 * n, dim=0))
+    assert tight.last_converged.all()
+    traj_H = dyn.rollout(big.x_H, u_H_fd)
+    vals = reward(big.x_R, plans, traj_H[..., None, :2], big.truck_positions(T, dyn.dt)).view(B, 2, n)
+    fd = ((vals[:, 0] - vals[:, 1]) / (2 * eps)).reshape(B, T, 2)
+
+    rel = (grad - fd).flatten(1).norm(dim=-1) / fd.flatten(1).norm(dim=-1)
+    assert (rel < 1e-4).all(), rel
+    # the human's reaction matters here: holding u_H fixed gives a clearly different gradient
+    u = u_R.clone().requires_grad_(True)
+    direct = reward(sit.x_R, u, dyn.rollout(sit.x_H, u_H)[..., None, :2], sit.truck_positions(T, dyn.dt))
+    (g_direct,) = torch.autograd.grad(direct.sum(), u)
+    assert ((g_direct - fd).flatten(1).norm(dim=-1) / fd.flatten(1).norm(dim=-1) > 0.1).all()
+
+
+# --------------------------------------------------------------------------- Newton and L-BFGS
+
+
+def test_newton_converges_on_a_smooth_concave_function():
+    """f(u) = -sum cosh(u - c) - (u - c)^T A (u - c) / 2 has its maximum at c, Hessian -(I + A)."""
+    B, n = 3, 6
+    g = torch.Generator().manual_seed(0)
+    c = torch.randn(B, n, generator=g, dtype=DTYPE)
+    M = torch.randn(n, n, generator=g, dtype=DTYPE)
+    A = M @ M.T
+
+    def f(u, idx):
+        d = u - c[idx]
+        return -torch.cosh(d).sum(-1) - 0.5 * torch.einsum("bi,ij,bj->b", d, A, d)
+
+    res = newton_maximize(f, c + 2.0, tol=1e-10, max_iter=50)
+
+    assert res.converged.all()
+    assert res.iterations < 20
+    assert (res.grad_norm < 1e-10).all()
+    torch.testing.assert_close(res.u, c, rtol=0, atol=1e-10)
+    torch.testing.assert_close(res.hessian, -(torch.eye(n, dtype=DTYPE) + A).expand(B, n, n))
+
+
+def test_newton_reports_hessian_and_gradient_at_the_returned_point():
+    """NewtonResult.hessian and grad_norm are 'at u', also for members that hit max_iter unconverged."""
+    c = torch.tensor([[0.3, -0.2], [0.1, 0.4]], dtype=DTYPE)
+
+    def f(u, idx):
+        d = u - c[idx]
+        return -torch.cosh(d).sum(-1) - (d**4).sum(-1)
+
+    res = newton_maximize(f, c + 1.5, tol=1e-12, max_iter=2)
+
+    assert not res.converged.any()
+    _, grad, hess = value_grad_hessian(f, res.u, torch.arange(2))
+    torch.testing.assert_close(res.grad_norm, grad.abs().amax(-1))
+    torch.testing.assert_close(res.hessian, hess)
+
+
+def quadratic(B: int = 2, n: int = 8, cond: float = 1e3, seed: int = 0):
+    """f(x) = x^T A x / 2 - b^T x with eigenvalues of A from 1 to `cond`: (A, b, fg, solution)."""
+    g = torch.Generator().manual_seed(seed)
+    Q, _ = torch.linalg.qr(torch.randn(n, n, generator=g, dtype=DTYPE))
+    A = Q @ torch.diag(torch.logspace(0, torch.log10(torch.tensor(cond)).item(), n, dtype=DTYPE)) @ Q.T
+    b = torch.randn(B, n, generator=g, dtype=DTYPE)
+
+    def fg(x, idx):
+        return 0.5 * torch.einsum("bi,ij,bj->b", x, A, x) - (b[idx] * x).sum(-1), x @ A - b[idx]
+
+    return A, b, fg, torch.linalg.solve(A, b.T).T
+
+
+def test_lbfgs_minimises_an_ill_conditioned_quadratic():
+    """L-BFGS reaches A^-1 b on a condition-number-1000 quadratic (SciPy's L-BFGS-B needs ~45 iterations)."""
+    A, b, fg, x_star = quadratic()
+    res = lbfgs_minimize(fg, torch.zeros_like(b), gtol=1e-6, ftol=0.0, max_iter=200)
+    assert res.converged.all()
+    assert (res.grad_norm < 1e-6).all()
+    assert (res.iterations < 100).all()
+    # |x - x*| <= |A^-1| |grad| = |grad| (smallest eigenvalue 1)
+    torch.testing.assert_close(res.x, x_star, rtol=0, atol=1e-5)
+
+
+def test_lbfgs_with_exact_preconditioner_solves_in_one_iteration():
+    """With precondition = A the first step is the Newton step, exact for a quadratic."""
+    A, b, fg, x_star = quadratic()
+    res = lbfgs_minimize(fg, torch.zeros_like(b), gtol=1e-9, ftol=0.0, max_iter=200,
+                         precondition=A.expand(b.shape[0], -1, -1).clone())
+    assert res.converged.all()
+    assert res.iterations.tolist() == [1, 1]
+    torch.testing.assert_close(res.x, x_star, rtol=0, atol=1e-10)
+
+
+def test_ascent_direction_for_definite_and_indefinite_hessians():
+    """d = (-H)^-1 g where -H is positive definite; otherwise still g . d > 0 (eigenvalues reflected)."""
+    g = torch.Generator().manual_seed(1)
+    Q, _ = torch.linalg.qr(torch.randn(4, 4, generator=g, dtype=DTYPE))
+    definite = Q @ torch.diag(torch.tensor([-3.0, -1.0, -0.5, -0.1], dtype=DTYPE)) @ Q.T
+    indefinite = Q @ torch.diag(torch.tensor([-2.0, 1.5, -0.5, 0.3], dtype=DTYPE)) @ Q.T
+    abs_h = Q @ torch.diag(torch.tensor([2.0, 1.5, 0.5, 0.3], dtype=DTYPE)) @ Q.T  # |indefinite|
+    H = torch.stack([definite, indefinite])
+    for _ in range(20):
+        grad = torch.randn(2, 4, generator=g, dtype=DTYPE)
+        d = ascent_direction(grad, H)
+        assert ((grad * d).sum(-1) > 0).all()
+        torch.testing.assert_close(d[0], torch.linalg.solve(-definite, grad[0]))
+        # the indefinite member gets |H|^-1 g: positive-curvature directions are reflected
+        torch.testing.assert_close(d[1], torch.linalg.solve(abs_h, grad[1]))
+
+
+# --------------------------------------------------------------------------- the nested planner
+
+
+@pytest.fixture(scope="module")
+def warm_planner(make_planner):
+    return make_planner(starts=("warm",))
+
+
+@pytest.fixture(scope="module")
+def batch_plan(scenario, human, warm_planner):
+    """Plans for three random training starts, planned as one batch."""
+    sit = scenario.sample_starts(3, torch.Generator().manual_seed(31))
+    return sit, warm_planner.plan(sit, human.true_model())
+
+
+def test_plan_result_shapes_and_prediction(scenario, human, batch_plan):
+    """PlanResult carries (B, T, 2) plans, and u_H is the human's best response to the chosen u_R."""
+    sit, res = batch_plan
+    assert res.u_R.shape == res.u_H.shape == (3, T, 2)
+    assert res.value.shape == res.start.shape == (3,)
+    assert torch.isfinite(res.u_R).all() and torch.isfinite(res.value).all()
+    dyn = scenario.dynamics
+    value = scenario.robot_reward(sit.x_R, res.u_R, dyn.rollout(sit.x_H, res.u_H)[..., None, :2],
+                                  sit.truck_positions(T, dyn.dt))
+    torch.testing.assert_close(value, res.value, rtol=1e-9, atol=1e-9)
+    f = human.best_response.objective(sit, res.u_R)
+    _, grad, _ = value_grad_hessian(f, res.u_H.reshape(-1, 2 * T), torch.arange(3))
+    assert grad.abs().amax() < 1e-6
+    # the plan is no worse than the constant-velocity plan the "warm" start begins from
+    keep = dyn.constant_velocity_controls(sit.x_R, T)
+    start_value, _, _ = robot_objective(scenario, human.true_model(), sit,
+                                        dyn.constant_velocity_controls(sit.x_H, T), keep)
+    assert (res.value >= start_value).all()
+
+
+def test_batch_plans_equal_one_at_a_time_plans(human, warm_planner, batch_plan):
+    """Batch members do not interact: planning each situation alone gives the same plans."""
+    sit, res = batch_plan
+    for i in range(sit.batch):
+        alone = warm_planner.plan(sit.index(slice(i, i + 1)), human.true_model())
+        torch.testing.assert_close(alone.u_R[0], res.u_R[i], rtol=0, atol=1e-6)
+        torch.testing.assert_close(alone.value[0], res.value[i], rtol=0, atol=1e-8)
+
+
+def test_planning_is_deterministic(scenario, human, make_planner):
+    """Same seed, same inputs: bitwise identical plans, values and chosen starts (multi-start included)."""
+    planner = make_planner(starts=("warm", "left"))
+    results = [planner.plan(scenario.sample_starts(2, torch.Generator().manual_seed(0)), human.true_model())
+               for _ in range(2)]
+    a, b = results
+    for name in ("u_R", "u_H", "value", "start"):
+        assert torch.equal(getattr(a, name), getattr(b, name)), name
+    assert a.evaluations == b.evaluations
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"horizon": 0}, "horizon"),
+    ({"horizon": -3}, "horizon"),
+    ({"starts": ("warm", "sideways")}, "sideways"),
+    ({"starts": ()}, "starts"),
+])
+def test_planner_config_rejects_invalid_values(planner_cfg, overrides, message):
+    """A horizon < 1 or an unknown start plan is a ValueError naming the culprit."""
+    with pytest.raises(ValueError, match=message):
+        PlannerConfig(**{**planner_cfg, **overrides})
