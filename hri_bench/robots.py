@@ -35,6 +35,8 @@ class PlanningRobot(Robot):
         self.warm_H: torch.Tensor | None = None
         self.last_prediction: torch.Tensor | None = None
         self.evaluations = 0
+        self.plans = 0
+        self.unconverged = 0
 
     def reset(self, batch: int) -> None:
         self.warm_R = self.warm_H = self.last_prediction = None
@@ -43,4 +45,6 @@ class PlanningRobot(Robot):
         res = self.planner.plan(sit, self.model, self.warm_R, self.warm_H)
         self.warm_R, self.warm_H, self.last_prediction = shift(res.u_R), shift(res.u_H), res.u_H
         self.evaluations += res.evaluations
+        self.plans += int(res.converged.numel())
+        self.unconverged += int((~res.converged).sum())
         return res.u_R

@@ -70,6 +70,8 @@ def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None) -> TrialRes
     summary = summarize(measures)
     wall = time.perf_counter() - t0
     summary.update(wall_time=wall, fit_time=t_fit, eval_time=wall - t_fit)
+    if getattr(robot, "plans", 0):  # planner health: outer evaluations and plans that missed the tolerance
+        summary.update(planner_evaluations=robot.evaluations, planner_unconverged_rate=robot.unconverged / robot.plans)
     summary.update({f"learned.{k}": v for k, v in learner.logged_params().items()})
     result = TrialResult(summary, measures, episodes, wall)
     if log is not None:

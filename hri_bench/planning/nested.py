@@ -34,7 +34,7 @@ class PlannerConfig:
     initial_step: float = 0.5
     precondition: bool = True
     min_curvature: float = 1e-3
-    inner_tol: float = 1e-8
+    inner_tol: float = 1e-8  # every best response of a trial (ground-truth human's and models') uses these
     inner_max_iter: int = 50
     starts: tuple[str, ...] = ("warm", "left", "brake")
     steer_rate: float = 0.5
@@ -62,6 +62,7 @@ class PlanResult:
     u_H: torch.Tensor  # (B, T, 2) the model's prediction of the human under them
     value: torch.Tensor  # (B,) predicted robot reward
     start: torch.Tensor  # (B,) index into starts of the chosen plan
+    converged: torch.Tensor  # (B,) bool: the chosen plan met the outer tolerance
     evaluations: int
 
 
@@ -140,7 +141,8 @@ class NestedPlanner:
         u_R = res.x.view(B * K, T, 2)[rows]
         with torch.no_grad():
             u_H = model.predict(PlanContext(sit, ctx.warm_H[rows].clone()), torch.arange(B), u_R)
-        return PlanResult(u_R, u_H.detach(), value[torch.arange(B), best], best, res.evaluations)
+        return PlanResult(u_R, u_H.detach(), value[torch.arange(B), best], best, res.converged[rows],
+                          res.evaluations)
 
 
 def zeros_plan(batch: int, horizon: int) -> torch.Tensor:

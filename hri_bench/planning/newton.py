@@ -2,8 +2,9 @@
 
 The Hessians of all b members come from a single backward pass: differentiate the batch *sum* of the
 objective once with create_graph (rows are independent, so the gradient of the sum is every member's own
-gradient), then take the 10 Hessian rows with ``is_grads_batched``. ``torch.func`` costs ~75 ms per call on
-this CPU whatever the batch; this costs ~35 us per member. Converged members leave the working set.
+gradient), then take the Hessian rows in one more pass. ``torch.func`` costs ~75 ms per call on this CPU
+whatever the batch; this costs ~6 ms per call at small batches (autograd overhead) and ~35 us per member
+at thousands of members. Converged members leave the working set.
 """
 
 from __future__ import annotations
@@ -18,14 +19,30 @@ from hri_bench.planning.errors import PlannerDivergedError
 Objective = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]  # (u (b, n), idx (b,)) -> values (b,)
 
 
+REPLICATE_BELOW = 128  # rows; measured crossover of the two Hessian strategies on this CPU
+
+
 def value_grad_hessian(f: Objective, u: torch.Tensor, idx: torch.Tensor) -> tuple[torch.Tensor, ...]:
-    """Values (b,), gradients (b, n) and Hessians (b, n, n) of f at u, one autograd graph for the batch."""
+    """Values (b,), gradients (b, n) and Hessians (b, n, n) of f at u, one autograd graph for the batch.
+
+    Small batches replicate the rows n times and take one double backward (the k-th replica's gradient
+    component k gives Hessian row k): ~30% less overhead than ``is_grads_batched``'s vmap, which wins
+    from ~128 rows on. Both give the same Hessian to the last bit.
+    """
+    b, n = u.shape
+    if b < REPLICATE_BELOW:
+        ur = u.detach().repeat(n, 1).requires_grad_(True)  # replica k = rows k*b .. (k+1)*b - 1
+        with torch.enable_grad():
+            val = f(ur, idx.repeat(n))
+            (g,) = torch.autograd.grad(val.sum(), ur, create_graph=True)
+            pick = torch.eye(n, dtype=u.dtype).repeat_interleave(b, dim=0)
+            (h,) = torch.autograd.grad((g * pick).sum(), ur)
+        return val[:b].detach(), g[:b].detach(), h.view(n, b, n).transpose(0, 1).contiguous()
     u = u.detach().requires_grad_(True)
     with torch.enable_grad():
         val = f(u, idx)
         (g,) = torch.autograd.grad(val.sum(), u, create_graph=True)
-        n = u.shape[-1]
-        eye = torch.eye(n, dtype=u.dtype).unsqueeze(1).expand(n, u.shape[0], n)
+        eye = torch.eye(n, dtype=u.dtype).unsqueeze(1).expand(n, b, n)
         (h,) = torch.autograd.grad(g, u, grad_outputs=eye, is_grads_batched=True)
     return val.detach(), g.detach(), h.transpose(0, 1).detach()
 

@@ -33,25 +33,33 @@ class Dynamics:
     def rollout(self, x0: torch.Tensor, u: torch.Tensor) -> torch.Tensor:
         """States x_1..x_T (shape (..., T, 4)) reached from x0 (..., 4) under controls u (..., T, 2).
 
-        Heading and position are cumulative sums (no Python loop); speed is a T-step recurrence because
-        of the floor (T is the planning horizon, 5).
+        Heading and position are cumulative sums and speed a closed-form linear recurrence (one matrix
+        product); only where the speed floor binds does the speed fall back to a T-step loop.
         """
         dt = self.dt
         a, omega = u[..., 0], u[..., 1]
-        speeds = []
-        v = x0[..., V]
-        decay = 1.0 - dt * self.friction
-        for t in range(u.shape[-2]):
-            v = decay * v + dt * a[..., t]
-            if self.min_speed is not None:
-                v = torch.clamp(v, min=self.min_speed)
-            speeds.append(v)
-        v_next = torch.stack(speeds, dim=-1)  # v_1..v_T
+        v_next = self._speeds(x0[..., V], a)  # v_1..v_T
         alpha_next = x0[..., A, None] + dt * torch.cumsum(omega, dim=-1)  # alpha_1..alpha_T
         # Semi-implicit Euler: position t+1 moves with the speed and heading of time t+1.
         x_next = x0[..., X, None] + dt * torch.cumsum(v_next * torch.cos(alpha_next), dim=-1)
         y_next = x0[..., Y, None] + dt * torch.cumsum(v_next * torch.sin(alpha_next), dim=-1)
         return torch.stack([x_next, y_next, v_next, alpha_next], dim=-1)
+
+    def _speeds(self, v0: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
+        """Speeds v_1..v_T (..., T) from v0 (...) under accelerations a (..., T), floored at min_speed."""
+        T, decay = a.shape[-1], 1.0 - self.dt * self.friction
+        k = torch.arange(T, dtype=a.dtype)
+        # v_t = decay^t v0 + dt sum_{j<t} decay^(t-1-j) a_j  (t = 1..T): a lower-triangular matrix product
+        expo = (k[:, None] - k[None, :]).clamp(min=0)
+        lower = torch.tril(torch.full((T, T), decay, dtype=a.dtype) ** expo) * self.dt
+        v = v0[..., None] * decay ** (k + 1) + a @ lower.T
+        if self.min_speed is None or bool((v >= self.min_speed).all()):
+            return v
+        speeds, vt = [], v0
+        for t in range(T):
+            vt = torch.clamp(decay * vt + self.dt * a[..., t], min=self.min_speed)
+            speeds.append(vt)
+        return torch.stack(speeds, dim=-1)
 
     def step(self, x: torch.Tensor, u: torch.Tensor) -> torch.Tensor:
         """One step: x (..., 4), u (..., 2) -> next state (..., 4)."""

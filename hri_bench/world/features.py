@@ -98,16 +98,11 @@ def car_features(
         elif name == "progress":
             f = y - y_prev
         elif name == "control":
-            a, w, s = controls[..., 0], controls[..., 1], p.control_scale
-            f = (
-                torch.exp((a - p.a_max) / s)
-                + torch.exp((-a - p.a_max) / s)
-                + torch.exp((w - p.w_max) / s)
-                + torch.exp((-w - p.w_max) / s)
-            )
+            bounds = torch.tensor([p.a_max, p.w_max], dtype=x.dtype)
+            both = torch.cat([controls - bounds, -controls - bounds], dim=-1)  # (a, w, -a, -w) past bounds
+            f = torch.exp(both / p.control_scale).sum(-1)
         elif name == "offroad":
-            s = p.wall_scale
-            f = torch.exp((road.left - x) / s) + torch.exp((x - road.right) / s)
+            f = torch.exp(torch.stack([road.left - x, x - road.right], dim=-1) / p.wall_scale).sum(-1)
         elif name == "truck":
             if trucks is None:
                 f = torch.zeros_like(x)

@@ -1,0 +1,108 @@
+"""The command line: Hydra composition, errors before work, one trial logged to MLflow, a parallel sweep."""
+
+from __future__ import annotations
+
+import os
+import sqlite3
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+from hri_bench.trial import run_trial
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ["n_test_episodes=2", "scenario.episode_steps=3", "tracking.plot_episodes=2"]
+
+
+def cli(*args: str, cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
+    env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true"}
+    env.pop("MLFLOW_TRACKING_URI", None)
+    return subprocess.run([sys.executable, "-m", "hri_bench", *args], cwd=cwd, env=env, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def composed(*overrides: str) -> dict:
+    from omegaconf import OmegaConf
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        return OmegaConf.to_container(compose("config", overrides=list(overrides)), resolve=True)
+
+
+def test_help_lists_the_config_groups(tmp_path):
+    out = cli("--help", cwd=tmp_path).stdout
+    for group in ("human: default", "learner: constant_velocity, oracle", "planner: nested", "scenario:"):
+        assert group in out
+
+
+def test_cfg_job_prints_the_composed_config(tmp_path):
+    out = cli("--cfg", "job", "seed=7", cwd=tmp_path).stdout
+    assert "seed: 7" in out and "n_test_episodes: 50" in out and "horizon: 5" in out
+
+
+def test_unknown_human_gets_hydras_error_listing_the_options(tmp_path):
+    res = cli("human=nope", cwd=tmp_path)
+    assert res.returncode != 0
+    assert "Could not find 'human/nope'" in res.stderr and "default" in res.stderr
+
+
+@pytest.mark.parametrize("override, message", [
+    ("n_test_episodes=0", "n_test_episodes must be an integer >= 1"),
+    ("planner.horizon=0", "planner.horizon must be an integer >= 1"),
+    ("human.weights.car=nan", "human.weights.car must be a finite number"),
+    ("scenario.robot_weights.progress=inf", "scenario.robot_weights.progress must be a finite number"),
+    ("+human.weights.speed=1.0", "unknown feature 'speed'"),
+    ("planner.starts=[warm,sideways]", "unknown start plan 'sideways'"),
+])
+def test_bad_values_give_a_one_line_error_before_any_work(tmp_path, override, message):
+    res = cli(override, cwd=tmp_path)
+    assert res.returncode == 2
+    lines = [ln for ln in res.stderr.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("hri_bench: error:") and message in lines[0]
+    assert not (tmp_path / "mlflow.db").exists()  # no run was started
+
+
+def test_same_seed_gives_the_identical_test_reward():
+    cfg = composed("learner=oracle", *TINY)
+    a, b = run_trial(cfg), run_trial(cfg)
+    assert a.summary["test_reward"] == b.summary["test_reward"]
+    assert (a.measures["reward"] == b.measures["reward"]).all()
+
+
+def _runs(db: Path) -> list[tuple[str, str, str | None]]:
+    with sqlite3.connect(db) as c:
+        return c.execute(
+            "SELECT r.name, r.status, t.value FROM runs r LEFT JOIN tags t "
+            "ON t.run_uuid = r.run_uuid AND t.key = 'mlflow.parentRunId' ORDER BY r.name").fetchall()
+
+
+def test_one_trial_logs_config_metrics_and_plot_to_a_local_sqlite_store(tmp_path):
+    res = cli("learner=constant_velocity", *TINY, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "test_reward" in res.stdout
+    db = tmp_path / "mlflow.db"
+    [(name, status, parent)] = _runs(db)
+    assert name == "constant_velocity | default | n=0 | seed=0" and status == "FINISHED" and parent is None
+    with sqlite3.connect(db) as c:
+        metrics = {k for (k,) in c.execute("SELECT DISTINCT key FROM metrics")}
+        params = dict(c.execute("SELECT key, value FROM params"))
+    assert {"test_reward", "merge_front_rate", "collisions", "offroad", "wall_time", "episode_reward"} <= metrics
+    assert params["learner.name"] == "constant_velocity" and params["planner.horizon"] == "5"
+    artifacts = {p.name for p in (tmp_path / "mlartifacts").rglob("*") if p.is_file()}
+    assert {"trajectories.png", "config.yaml", "episodes.json"} <= artifacts
+
+
+def test_sweep_runs_trials_in_parallel_as_children_of_one_parent_run(tmp_path):
+    res = cli("-m", "learner=oracle,constant_velocity", "seed=0,1", *TINY, cwd=tmp_path, timeout=900)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert "Joblib.Parallel(n_jobs=-1" in res.stderr + res.stdout
+    runs = _runs(tmp_path / "mlflow.db")
+    parents = [r for r in runs if r[0].startswith("sweep ")]
+    children = [r for r in runs if not r[0].startswith("sweep ")]
+    assert len(parents) == 1 and len(children) == 4
+    parent_id = None
+    with sqlite3.connect(tmp_path / "mlflow.db") as c:
+        (parent_id,) = c.execute("SELECT run_uuid FROM runs WHERE name LIKE 'sweep %'").fetchone()
+    assert all(status == "FINISHED" and parent == parent_id for _, status, parent in children)
