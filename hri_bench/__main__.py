@@ -25,8 +25,7 @@ def main(cfg: DictConfig) -> float:
     import torch
 
     torch.set_num_threads(int(cfg.torch_threads))  # first: joblib workers may set many threads
-    from hri_bench import tracking
-    from hri_bench.trial import build_setup, run_name, run_trial, trial_hash
+    from hri_bench.trial import build_setup, run_name, trial_hash
     from hri_bench.validation import ConfigError
 
     resolved = OmegaConf.to_container(cfg, resolve=True)
@@ -37,6 +36,9 @@ def main(cfg: DictConfig) -> float:
             print(f"hri_bench: error: {e}", file=sys.stderr)
             sys.exit(2)
         raise
+    from hri_bench import tracking  # mlflow imports in ~2 s: only once the config is known to be good
+    from hri_bench.trial import run_trial
+
     uri = tracking.tracking_uri(resolved["tracking"]["uri"])
     tags = {"trial_hash": trial_hash(resolved), "learner": resolved["learner"]["name"],
             "human": resolved["human"]["name"], "n_samples": str(resolved["n_samples"]),

@@ -7,17 +7,20 @@ import json
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
 
-from hri_bench import tracking
 from hri_bench.evaluation import Episodes, outcome_measures, run_episodes, summarize
 from hri_bench.learners.base import TrialSetup
 from hri_bench.planning.nested import NestedPlanner, PlannerConfig
 from hri_bench.registry import HUMANS, LEARNERS
 from hri_bench.validation import validate
 from hri_bench.world.scenario import Scenario
+
+if TYPE_CHECKING:  # mlflow is imported by tracking only where a run is logged
+    from hri_bench import tracking
 
 
 @dataclass

@@ -14,7 +14,7 @@ from hydra import compose, initialize_config_dir
 from hri_bench.trial import run_trial
 
 ROOT = Path(__file__).resolve().parents[1]
-TINY = ["n_test_episodes=2", "scenario.episode_steps=3", "tracking.plot_episodes=2"]
+TINY = ["n_test_episodes=2", "scenario.episode_steps=3", "tracking.plot_episodes=2", "planner.starts=[warm]"]
 
 
 def cli(*args: str, cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
