@@ -47,13 +47,13 @@ def main() -> None:
     df = pd.concat(frames)
     df["gap"] = df["gap_start"].round(3)
     bins = pd.cut(df["gap_start"], bins=5)
-    rates = df.groupby(["learner", bins], observed=True)[["merged_front", "merged_behind", "stayed"]].mean()
+    rates = df.groupby(["learner", bins], observed=True)[["merged_front", "merged_behind", "alongside", "stayed"]].mean()
     rates["reward"] = df.groupby(["learner", bins], observed=True)["reward"].mean()
     pd.set_option("display.width", 160)
     print("\nOutcome rates per start gap (robot ahead of human by `gap_start`):")
     print(rates.round(3).to_string())
-    cols = ["test_reward", "test_reward_std", "merge_front_rate", "merge_behind_rate", "stay_rate", "collisions",
-            "offroad", "min_gap", "human_speed_min", "speed_min", "wall_time"]
+    cols = ["test_reward", "test_reward_std", "merge_front_rate", "merge_behind_rate", "alongside_rate", "stay_rate",
+            "collisions", "offroad", "reversed", "min_gap", "human_speed_min", "speed_min", "wall_time"]
     print("\nSummary:")
     print(pd.DataFrame(summaries).T[cols].round(3).to_string())
     front = df[(df.learner == "oracle") & df.merged_front]

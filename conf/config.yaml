@@ -4,7 +4,7 @@ defaults:
   - human: default
   - learner: oracle
   - planner: nested
-  - override hydra/launcher: joblib   # -m runs trials in parallel, n_jobs = cores (one torch thread each)
+  - override hydra/launcher: joblib   # -m runs trials in parallel: joblib's n_jobs=-1, one worker per core
   - _self_
 
 n_samples: 0             # executed interaction time steps of data the learner may use (the shared x-axis)

@@ -30,8 +30,8 @@ def main(cfg: DictConfig) -> float:
 
     resolved = OmegaConf.to_container(cfg, resolve=True)
     try:
-        build_setup(resolved)  # every config error before any work (and before a run is created)
-    except (ConfigError, ValueError, KeyError) as e:
+        setup = build_setup(resolved)  # every config error before any work (and before a run is created)
+    except (ConfigError, ValueError, KeyError, TypeError) as e:
         if HydraConfig.get().mode == RunMode.RUN:
             print(f"hri_bench: error: {e}", file=sys.stderr)
             sys.exit(2)
@@ -46,7 +46,7 @@ def main(cfg: DictConfig) -> float:
     with tracking.trial_run(uri, resolved["tracking"]["experiment"], run_name(resolved), tags) as log:
         log.params(tracking.flatten(resolved))
         log.text(OmegaConf.to_yaml(cfg, resolve=True), "config.yaml")
-        result = run_trial(resolved, log)
+        result = run_trial(resolved, log, setup)
     s = result.summary
     print(f"{run_name(resolved)}: test_reward {s['test_reward']:.3f} merge_front {s['merge_front_rate']:.2f} "
           f"collisions {int(s['collisions'])} offroad {int(s['offroad'])} wall {s['wall_time']:.1f}s")

@@ -6,13 +6,12 @@ so the launching process creates it first. Workers inherit the parent run id thr
 
 from __future__ import annotations
 
+import atexit
 import os
 from typing import Any
 
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
-
-from hri_bench import tracking
 
 
 class MlflowSweepCallback(Callback):
@@ -21,6 +20,8 @@ class MlflowSweepCallback(Callback):
         self.run_id: str | None = None
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        from hri_bench import tracking  # mlflow: imported only when a sweep really starts
+
         # Hydra turns a callback's exception into a warning; without the store the workers would race,
         # so a failure here stops the sweep (SystemExit is not swallowed).
         try:
@@ -34,8 +35,16 @@ class MlflowSweepCallback(Callback):
         except Exception as e:  # noqa: BLE001 - reported and fatal
             raise SystemExit(f"hri_bench: error: cannot set up the MLflow store for the sweep: {e}") from e
         os.environ[tracking.PARENT_ENV] = self.run_id
+        # Hydra calls on_multirun_end only when every job succeeded; otherwise the parent ends FAILED here.
+        atexit.register(self._end, failed=True)
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        self._end(failed=False)
+
+    def _end(self, failed: bool) -> None:
+        from hri_bench import tracking
+
         if self.uri and self.run_id:
-            tracking.end_parent(self.uri, self.run_id)
+            tracking.end_parent(self.uri, self.run_id, failed=failed)
             os.environ.pop(tracking.PARENT_ENV, None)
+            self.run_id = None

@@ -15,7 +15,6 @@ from tqdm.auto import tqdm
 from hri_bench.humans.base import HumanSimulator
 from hri_bench.planning.nested import shift
 from hri_bench.robots import Robot
-from hri_bench.world.dynamics import DTYPE
 from hri_bench.world.scenario import Scenario, Situation
 
 
@@ -73,29 +72,39 @@ def outcome_measures(scenario: Scenario, ep: Episodes) -> dict[str, np.ndarray]:
     xR, yR = ep.robot[..., 0], ep.robot[..., 1]
     xH, yH = ep.human[..., 0], ep.human[..., 1]
     final_left = np.abs(xR[:, -1] - left) < road.lane_width / 2
-    ahead = yR[:, -1] > yH[:, -1]
+    lead = yR[:, -1] - yH[:, -1]
+    clear = scenario.car_length  # ahead/behind means clear of the other car, not alongside it
     dx, dy = np.abs(xR - xH), np.abs(yR - yH)
     car_hit = ((dx < scenario.car_width) & (dy < scenario.car_length)).any(1)
-    tw, tl = (scenario.car_width + scenario.truck_width) / 2, (scenario.car_length + scenario.truck_length) / 2
+    tw = (scenario.car_width + scenario.truck_width) / 2
+    tl = (scenario.car_length + scenario.truck_length) / 2
     if ep.trucks.shape[2]:
         tdx = np.abs(xR[..., None] - ep.trucks[..., 0])
         tdy = np.abs(yR[..., None] - ep.trucks[..., 1])
         truck_hit = ((tdx < tw) & (tdy < tl)).any((1, 2))
     else:
         truck_hit = np.zeros(len(xR), dtype=bool)
-    def off(x: np.ndarray) -> np.ndarray:
-        return ((x < road.left) | (x > road.right)).any(1)
+    half = scenario.car_width / 2
+
+    def off(x: np.ndarray) -> np.ndarray:  # any part of the car beyond a road edge
+        return ((x - half < road.left) | (x + half > road.right)).any(1)
+
+    def backwards(y: np.ndarray) -> np.ndarray:
+        return (np.diff(y, axis=1) < -1e-9).any(1)
 
     lanes_R = np.argmin(np.abs(xR[..., None] - np.asarray(road.centres)), axis=-1)
+    lanes_H = np.argmin(np.abs(xH[..., None] - np.asarray(road.centres)), axis=-1)
     return {
         "reward": ep.rewards.sum(1),
-        "merged_front": final_left & ahead,
-        "merged_behind": final_left & ~ahead,
+        "merged_front": final_left & (lead > clear),
+        "merged_behind": final_left & (lead < -clear),
+        "alongside": final_left & (np.abs(lead) <= clear),
         "stayed": ~final_left,
         "collision": car_hit | truck_hit,
         "collision_car": car_hit,
         "collision_truck": truck_hit,
         "offroad": off(xR) | off(xH),
+        "reversed": backwards(yR) | backwards(yH),
         "min_gap": np.sqrt(dx**2 + dy**2).min(1),
         "human_speed_start": ep.human[:, 0, 2],
         "human_speed_min": ep.human[..., 2].min(1),
@@ -103,6 +112,7 @@ def outcome_measures(scenario: Scenario, ep: Episodes) -> dict[str, np.ndarray]:
         "speed_min": np.minimum(ep.human[..., 2].min(1), ep.robot[..., 2].min(1)),
         "gap_start": yR[:, 0] - yH[:, 0],
         "robot_lane_changes": (np.diff(lanes_R, axis=1) != 0).sum(1),
+        "human_lane_changes": (np.diff(lanes_H, axis=1) != 0).sum(1),
     }
 
 
@@ -113,14 +123,13 @@ def summarize(m: dict[str, np.ndarray]) -> dict[str, float]:
         "test_reward_std": float(m["reward"].std()),
         "merge_front_rate": float(m["merged_front"].mean()),
         "merge_behind_rate": float(m["merged_behind"].mean()),
+        "alongside_rate": float(m["alongside"].mean()),
         "stay_rate": float(m["stayed"].mean()),
         "collisions": float(m["collision"].sum()),
         "offroad": float(m["offroad"].sum()),
+        "reversed": float(m["reversed"].sum()),
         "min_gap": float(m["min_gap"].min()),
         "human_speed_min": float(m["human_speed_min"].min()),
         "speed_min": float(m["speed_min"].min()),
     }
 
-
-def as_tensor(x: np.ndarray) -> torch.Tensor:
-    return torch.as_tensor(x, dtype=DTYPE)

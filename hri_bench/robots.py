@@ -22,9 +22,6 @@ class Robot(ABC):
     def act(self, sit: Situation) -> torch.Tensor:
         """Plans (B, T, 2) for the current situations."""
 
-    def restrict(self, keep: torch.Tensor) -> None:  # noqa: B027 - optional hook
-        """Keep only the episodes `keep` (bool (B,)) still running."""
-
 
 class PlanningRobot(Robot):
     """Receding-horizon nested planning against a human model (oracle, ToM, black box, baselines)."""

@@ -6,7 +6,7 @@ import hashlib
 import json
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,6 +41,11 @@ def run_name(cfg: Mapping) -> str:
 
 
 def planner_config(cfg: Mapping) -> PlannerConfig:
+    """PlannerConfig from the `planner` group; unknown keys are an error naming them."""
+    known = {f.name for f in fields(PlannerConfig)}
+    unknown = sorted(set(cfg) - known)
+    if unknown:
+        raise ValueError(f"planner: unknown key(s) {unknown}; known: {', '.join(sorted(known))}")
     p = dict(cfg)
     p["starts"] = tuple(p["starts"])
     return PlannerConfig(**p)
@@ -57,11 +62,11 @@ def build_setup(cfg: Mapping) -> TrialSetup:
     return TrialSetup(scenario, planner, human, int(cfg["n_samples"]), int(cfg["seed"]))
 
 
-def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None) -> TrialResult:
+def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None, setup: TrialSetup | None = None) -> TrialResult:
     """Fit the learner named in cfg and evaluate it on the fixed test episodes."""
     t0 = time.perf_counter()
     torch.set_num_threads(int(cfg["torch_threads"]))
-    setup = build_setup(cfg)
+    setup = setup or build_setup(cfg)
     learner = LEARNERS.get(cfg["learner"]["name"])(cfg["learner"], setup)
     torch.manual_seed(setup.seed)
     np.random.seed(setup.seed)

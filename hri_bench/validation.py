@@ -30,7 +30,11 @@ def validate(cfg: Mapping) -> None:
     hh = cfg["human"]["horizon"]
     if not isinstance(hh, int) or hh < 1:
         raise ConfigError(f"human.horizon must be an integer >= 1, got {hh!r}")
+    if hh != h:
+        raise ConfigError(f"human.horizon ({hh}) must equal planner.horizon ({h}): the planner predicts the human "
+                          "over its own horizon")
     _finite_weights(cfg["human"]["weights"], "human.weights")
     _finite_weights(cfg["scenario"]["robot_weights"], "scenario.robot_weights")
-    if cfg["scenario"]["episode_steps"] < 1:
-        raise ConfigError(f"scenario.episode_steps must be >= 1, got {cfg['scenario']['episode_steps']!r}")
+    steps = cfg["scenario"]["episode_steps"]
+    if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
+        raise ConfigError(f"scenario.episode_steps must be an integer >= 1, got {steps!r}")

@@ -106,3 +106,26 @@ def test_sweep_runs_trials_in_parallel_as_children_of_one_parent_run(tmp_path):
     with sqlite3.connect(tmp_path / "mlflow.db") as c:
         (parent_id,) = c.execute("SELECT run_uuid FROM runs WHERE name LIKE 'sweep %'").fetchone()
     assert all(status == "FINISHED" and parent == parent_id for _, status, parent in children)
+
+
+@pytest.mark.parametrize("override, message", [
+    ("learner=nope", "Could not find 'learner/nope'"),
+])
+def test_unknown_learner_gets_hydras_error(tmp_path, override, message):
+    res = cli(override, cwd=tmp_path)
+    assert res.returncode != 0 and message in res.stderr and "oracle" in res.stderr
+
+
+@pytest.mark.parametrize("override, message", [
+    ("human.horizon=3", "human.horizon (3) must equal planner.horizon (5)"),
+    ("scenario.friction=nan", "scenario.friction must be a finite number"),
+    ("scenario.robot_lane=7", "scenario lane index 7"),
+    ("+planner.bogus=1", "planner: unknown key(s) ['bogus']"),
+    ("planner.min_curvature=0", "planner.min_curvature must be > 0"),
+])
+def test_more_bad_values_are_caught_in_process(override, message):
+    from hri_bench.trial import build_setup
+
+    with pytest.raises(ValueError, match=None) as err:
+        build_setup(composed(override))
+    assert message in str(err.value)

@@ -32,4 +32,4 @@ def test_oracle_merges_in_front_by_influence_and_the_baseline_does_not():
     front = m["merged_front"]
     assert (m["human_speed_min"][front] < m["human_speed_start"][front] - 0.02).mean() > 0.5  # the human yields
     for s in (o, c):
-        assert s["collisions"] == 0 and s["offroad"] == 0 and s["speed_min"] >= 0.0
+        assert s["collisions"] == 0 and s["offroad"] == 0 and s["reversed"] == 0

@@ -83,14 +83,11 @@ def test_constant_velocity_controls_keep_speed_and_heading(scenario):
 
 
 @pytest.fixture(scope="module")
-def params(scenario) -> FeatureParams:
-    """The scenario's feature constants, checked against the values the hand computations below use."""
-    p = scenario.human_params
-    assert (p.sigma_car_along, p.sigma_car_across, p.car_offset_along) == (0.05, 0.05, 0.0)
-    assert (p.sigma_lane, p.wall_scale, p.control_scale, p.a_max, p.w_max) == (0.0325, 0.01, 0.05, 1.0, 1.0)
-    assert (p.sigma_truck_along, p.sigma_truck_across) == (0.12, 0.04)
-    assert scenario.road.edges == pytest.approx((-0.195, -0.065, 0.065, 0.195))
-    return p
+def params() -> FeatureParams:
+    """Explicit feature constants (independent of the tuned config), used by the hand computations below."""
+    return FeatureParams(sigma_car_along=0.05, sigma_car_across=0.05, car_offset_along=0.0, sigma_lane=0.0325,
+                         wall_scale=0.01, control_scale=0.05, a_max=1.0, w_max=1.0, sigma_truck_along=0.12,
+                         sigma_truck_across=0.04)
 
 
 def one_feature(name, params, road, x, y, *, y_prev=0.0, a=0.0, w=0.0, cars=None, trucks=None):
@@ -218,10 +215,10 @@ def test_test_starts_put_the_human_in_the_left_lane_behind_at_the_test_gaps(scen
     gaps = sit.x_R[:, 1] - sit.x_H[:, 1]
     assert (gaps > 0).all()  # behind the robot
     lo, hi = scenario.test.gap
-    assert (lo, hi) == (0.15, 0.3)
     torch.testing.assert_close(gaps.sort().values, torch.linspace(lo, hi, n, dtype=DTYPE))
-    torch.testing.assert_close(sit.x_H[:, 2], torch.full((n,), 0.85, dtype=DTYPE))
-    torch.testing.assert_close(sit.x_R[:, 2], torch.full((n,), 0.85, dtype=DTYPE))
+    (h_lo, h_hi), (r_lo, r_hi) = scenario.test.human_speed, scenario.test.robot_speed
+    assert ((sit.x_H[:, 2] >= h_lo) & (sit.x_H[:, 2] <= h_hi)).all()
+    assert ((sit.x_R[:, 2] >= r_lo) & (sit.x_R[:, 2] <= r_hi)).all()
     torch.testing.assert_close(sit.x_H[:, 3], torch.full((n,), math.pi / 2, dtype=DTYPE))
 
 
@@ -256,3 +253,18 @@ def test_road_default_edges():
     road = Road()
     assert road.edges == pytest.approx((-0.195, -0.065, 0.065, 0.195))
     assert (road.left, road.right) == pytest.approx((-0.195, 0.195))
+
+
+def test_unbounded_scenario_swaps_the_control_bound_for_quadratic_effort(scenario_cfg):
+    """merge_unbounded: no bounded-control feature in either reward; a finite effort cost instead."""
+    from conftest import load_conf
+
+    from hri_bench.humans.default import DefaultHuman
+    from hri_bench.world.scenario import Scenario
+
+    cfg = {**scenario_cfg, "name": "merge_unbounded", "control_bounds": False, "effort_weight": -0.6}
+    scen = Scenario.from_config(cfg)
+    assert "control" not in scen.robot_reward.names and "effort" in scen.robot_reward.names
+    human = DefaultHuman(scen, load_conf("human", "default"))
+    assert "control" not in human.reward.names
+    assert human.reward.theta[human.reward.names.index("effort")] == -0.6

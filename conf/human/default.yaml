@@ -1,11 +1,11 @@
 # The ToM-exact ground-truth human: T-step best response to the robot's whole plan, executes the first
-# action, replans. Weights were tuned to natural driving (see README, "The merge premise").
+# action, replans. Weights tuned to natural driving (README, "The merge premise").
 name: default
 horizon: 5
 weights:
-  car: -50.0
-  lane: -5.0
-  progress: 25.0
+  car: -100.0
+  lane: -3.0
+  progress: 35.0         # top speed ~0.87
   control: -1.0
   offroad: -10.0
 features: {}             # overrides of scenario.features for this human (modified humans use it)

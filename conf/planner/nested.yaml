@@ -7,7 +7,7 @@ memory: 10               # L-BFGS curvature pairs (SciPy default)
 initial_step: 0.5        # length of the first (steepest-descent) step
 inner_tol: 1.0e-8        # Newton stops at max |d R_H / d u_H| < this: keeps the outer line search clean
 inner_max_iter: 50
-starts: [warm, left, brake]  # multi-start: shifted previous plan, steer-left plan, brake plan; best kept
+starts: [warm, left]     # multi-start: shifted previous plan and a steer-left plan, best kept (brake never won)
 steer_rate: 0.5          # omega of the "left"/"right" start plans
 brake_accel: -1.0        # a of the "brake" start plan
 precondition: true       # variable-metric L-BFGS: initial inverse Hessian from the direct Hessian of R_R each iteration

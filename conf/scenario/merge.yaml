@@ -18,31 +18,33 @@ trucks:
   length: 0.25
   width: 0.06
 features:                # shape constants shared by the robot's and the human's features
-  sigma_car_along: 0.05
-  sigma_car_across: 0.05
+  sigma_car_along: 0.04      # isotropic in the ToM model; 0.05 x weight 50 coupled adjacent lanes (human trailed the robot)
+  sigma_car_across: 0.04
   car_offset_along: 0.0
   sigma_lane: 0.0325
   wall_scale: 0.01
   control_scale: 0.05
   a_max: 1.0
   w_max: 1.0
-  sigma_truck_along: 0.12
-  sigma_truck_across: 0.04
+  sigma_truck_along: 0.5     # long reach behind the truck: being stuck behind it costs within the 0.5 s horizon
+  sigma_truck_across: 0.05
 robot_weights:           # robot reward: the human's features for the robot, plus the truck penalty
-  car: -50.0
-  lane: -5.0
+  car: -100.0
+  lane: -3.0
   progress: 25.0
-  control: -1.0
+  control: -5.0           # a smoother robot: top speed ~0.80 against the human's ~0.87 (the human must be faster)
   offroad: -10.0
-  truck: -100.0
+  truck: -20.0
 train:                   # initial-state distribution of data collection (lanes: 0 left, 1 middle)
   human_lanes: [0, 1]
-  gap: [0.15, 0.5]
-  human_speed: [0.8, 0.9]
-  robot_speed: [0.8, 0.9]
+  gap: [0.05, 0.5]
+  human_speed: [0.85, 1.0]
+  robot_speed: [0.75, 0.85]
 test:                    # the fixed, harder test subset: human in the left lane at close gaps
   human_lanes: [0]
-  gap: [0.15, 0.3]
-  human_speed: [0.85, 0.85]
-  robot_speed: [0.85, 0.85]
+  gap: [0.05, 0.2]       # where influence decides the outcome (at larger gaps both robots merge in front at once)
+  human_speed: [0.95, 0.95]
+  robot_speed: [0.8, 0.8]
   seed: 1234
+control_bounds: true     # false (merge_unbounded): no bounded-control feature, quadratic effort instead
+effort_weight: 0.0

@@ -21,7 +21,7 @@ def human_reward(scenario: Scenario, weights: Mapping[str, float], feature_overr
                  cls: type[LinearReward] = LinearReward, **kwargs) -> LinearReward:
     """The human's linear reward: the paper's features of the human car, with this human's weights."""
     params = replace(scenario.human_params, **{k: float(v) for k, v in feature_overrides.items()})
-    reward = cls(weights, params, scenario.road, scenario.dynamics, who="human.weights",
+    reward = cls(scenario.unbounded(weights), params, scenario.road, scenario.dynamics, who="human.weights",
                  trucks_in_car=scenario.human_sees_trucks, **kwargs)
     bad = [n for n in reward.names if n not in HUMAN_FEATURES]
     if bad:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from hri_bench.humans.base import HumanSimulator
 from hri_bench.planning.nested import NestedPlanner
@@ -21,13 +21,10 @@ class TrialSetup:
     human: HumanSimulator
     n_samples: int
     seed: int
-    extra: Mapping = field(default_factory=dict)
 
 
 class Learner(ABC):
     """Turns up to `n_samples` executed interaction steps with the human into a robot policy."""
-
-    uses_data: bool = True
 
     def __init__(self, cfg: Mapping, setup: TrialSetup) -> None:
         self.cfg, self.setup = cfg, setup

@@ -10,8 +10,6 @@ from hri_bench.robots import PlanningRobot, Robot
 
 @register_learner("constant_velocity")
 class ConstantVelocity(Learner):
-    uses_data = False
-
     def fit(self) -> Robot:
         s = self.setup
         return PlanningRobot(s.planner, ConstantVelocityModel(s.scenario.dynamics, s.planner.cfg.horizon))

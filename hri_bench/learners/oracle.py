@@ -9,8 +9,6 @@ from hri_bench.robots import PlanningRobot, Robot
 
 @register_learner("oracle")
 class Oracle(Learner):
-    uses_data = False
-
     def fit(self) -> Robot:
         model = self.setup.human.true_model()
         if model is None:

@@ -9,6 +9,7 @@ method and is recorded with each run.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import torch
@@ -16,7 +17,6 @@ import torch
 from hri_bench.planning.human_model import HumanModel, PlanContext
 from hri_bench.planning.lbfgs import lbfgs_minimize
 from hri_bench.planning.newton import positive_definite, value_grad_hessian
-from hri_bench.world.dynamics import DTYPE
 from hri_bench.world.scenario import Scenario, Situation
 
 START_PLANS = ("warm", "keep", "left", "right", "brake")
@@ -36,19 +36,22 @@ class PlannerConfig:
     min_curvature: float = 1e-3
     inner_tol: float = 1e-8  # every best response of a trial (ground-truth human's and models') uses these
     inner_max_iter: int = 50
-    starts: tuple[str, ...] = ("warm", "left", "brake")
+    starts: tuple[str, ...] = ("warm", "left")
     steer_rate: float = 0.5
     brake_accel: float = -1.0
 
     def __post_init__(self) -> None:
         if self.horizon < 1:
             raise ValueError(f"planner.horizon must be >= 1, got {self.horizon}")
-        for name in ("outer_gtol", "inner_tol", "initial_step"):
+        for name in ("outer_gtol", "inner_tol", "initial_step", "min_curvature"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"planner.{name} must be > 0, got {getattr(self, name)}")
         for name in ("outer_max_iter", "inner_max_iter", "memory"):
             if getattr(self, name) < 1:
                 raise ValueError(f"planner.{name} must be >= 1, got {getattr(self, name)}")
+        for name in ("steer_rate", "brake_accel", "outer_ftol"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"planner.{name} must be a finite number, got {getattr(self, name)}")
         if not self.starts:
             raise ValueError("planner.starts must list at least one start plan")
         for s in self.starts:
@@ -144,6 +147,3 @@ class NestedPlanner:
         return PlanResult(u_R, u_H.detach(), value[torch.arange(B), best], best, res.converged[rows],
                           res.evaluations)
 
-
-def zeros_plan(batch: int, horizon: int) -> torch.Tensor:
-    return torch.zeros(batch, horizon, 2, dtype=DTYPE)

@@ -53,13 +53,16 @@ class Dynamics:
         expo = (k[:, None] - k[None, :]).clamp(min=0)
         lower = torch.tril(torch.full((T, T), decay, dtype=a.dtype) ** expo) * self.dt
         v = v0[..., None] * decay ** (k + 1) + a @ lower.T
-        if self.min_speed is None or bool((v >= self.min_speed).all()):
+        if self.min_speed is None:
+            return v
+        floored = (v < self.min_speed).any(-1, keepdim=True)
+        if not bool(floored.any()):
             return v
         speeds, vt = [], v0
         for t in range(T):
             vt = torch.clamp(decay * vt + self.dt * a[..., t], min=self.min_speed)
             speeds.append(vt)
-        return torch.stack(speeds, dim=-1)
+        return torch.where(floored, torch.stack(speeds, dim=-1), v)  # per row: a member's batch-mates don't matter
 
     def step(self, x: torch.Tensor, u: torch.Tensor) -> torch.Tensor:
         """One step: x (..., 4), u (..., 2) -> next state (..., 4)."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 import torch
 
@@ -19,6 +19,22 @@ from hri_bench.world.dynamics import DTYPE, Dynamics
 from hri_bench.world.features import FeatureParams
 from hri_bench.world.rewards import LinearReward
 from hri_bench.world.road import Road
+
+
+def _check_numbers(cfg: Mapping) -> None:
+    """Scalars of the scenario config must be finite numbers (and sizes, dt positive)."""
+    checks = {"dt": cfg["dt"], "friction": cfg["friction"], "trucks.ahead": cfg["trucks"]["ahead"],
+              "trucks.speed": cfg["trucks"]["speed"], "trucks.length": cfg["trucks"]["length"],
+              "trucks.width": cfg["trucks"]["width"], "car.length": cfg["car"]["length"],
+              "car.width": cfg["car"]["width"]}
+    if cfg.get("min_speed") is not None:
+        checks["min_speed"] = cfg["min_speed"]
+    for name, v in checks.items():
+        if not isinstance(v, int | float) or isinstance(v, bool) or not math.isfinite(v):
+            raise ValueError(f"scenario.{name} must be a finite number, got {v!r}")
+    for name in ("dt", "trucks.length", "trucks.width", "car.length", "car.width"):
+        if checks[name] <= 0:
+            raise ValueError(f"scenario.{name} must be > 0, got {checks[name]}")
 
 
 @dataclass(frozen=True)
@@ -93,12 +109,25 @@ class Scenario:
     truck_length: float
     truck_width: float
     human_sees_trucks: bool = True
-    extras: Mapping[str, float] = field(default_factory=dict)
+    control_bounds: bool = True
+    effort_weight: float = 0.0
+
+    def unbounded(self, weights: Mapping[str, float]) -> dict[str, float]:
+        """Weights as this scenario uses them: without control bounds (``merge_unbounded``) the bounded-
+        control feature is dropped and the quadratic effort cost ``effort_weight * (a^2 + w^2)`` (the
+        original simulator's control term) keeps plans finite. Applied to the robot's and every human's
+        reward alike."""
+        w = dict(weights)
+        if not self.control_bounds:
+            w.pop("control", None)
+            w["effort"] = self.effort_weight
+        return w
 
     # ------------------------------------------------------------------ construction
     @staticmethod
     def from_config(cfg: Mapping) -> Scenario:
         """Build from the `scenario` config group (see conf/scenario/merge.yaml for each key)."""
+        _check_numbers(cfg)
         dyn = Dynamics(dt=float(cfg["dt"]), friction=float(cfg["friction"]),
                        min_speed=None if cfg.get("min_speed") is None else float(cfg["min_speed"]))
         if dyn.dt <= 0 or not math.isfinite(dyn.dt):
@@ -107,7 +136,12 @@ class Scenario:
             raise ValueError(f"scenario.friction must be >= 0, got {dyn.friction}")
         road = Road(lane_width=float(cfg["road"]["lane_width"]), centres=tuple(float(c) for c in cfg["road"]["centres"]))
         params = FeatureParams(**{k: float(v) for k, v in cfg["features"].items()})
-        robot = LinearReward(dict(cfg["robot_weights"]), params, road, dyn, who="scenario.robot_weights")
+        bounds = bool(cfg.get("control_bounds", True))
+        effort = float(cfg.get("effort_weight", 0.0))
+        robot_w = dict(cfg["robot_weights"])
+        if not bounds:
+            robot_w.pop("control", None)
+            robot_w["effort"] = effort
         steps = int(cfg["episode_steps"])
         if steps < 1:
             raise ValueError(f"scenario.episode_steps must be >= 1, got {steps}")
@@ -120,7 +154,12 @@ class Scenario:
             return StartDistribution(lanes, tuple(map(float, c["gap"])), tuple(map(float, c["human_speed"])),
                                      tuple(map(float, c["robot_speed"])))
 
+        robot = LinearReward(robot_w, params, road, dyn, who="scenario.robot_weights")
         t = cfg["trucks"]
+        for i in (int(cfg["robot_lane"]), *t["lanes"]):
+            if not 0 <= int(i) < len(road.centres):
+                raise ValueError(f"scenario lane index {i} (robot_lane / trucks.lanes) is not a lane "
+                                 f"(0..{len(road.centres) - 1})")
         return Scenario(
             name=str(cfg["name"]), dynamics=dyn, road=road, robot_reward=robot, human_params=params,
             episode_steps=steps, robot_lane=int(cfg["robot_lane"]),
@@ -128,12 +167,9 @@ class Scenario:
             truck_speed=float(t["speed"]), train=starts(cfg["train"]), test=starts(cfg["test"]),
             test_seed=int(cfg["test"]["seed"]), car_length=float(cfg["car"]["length"]),
             car_width=float(cfg["car"]["width"]), truck_length=float(t["length"]), truck_width=float(t["width"]),
-            human_sees_trucks=bool(cfg.get("human_sees_trucks", True)),
+            human_sees_trucks=bool(cfg.get("human_sees_trucks", True)), control_bounds=bounds,
+            effort_weight=effort,
         )
-
-    def with_robot_weights(self, weights: Mapping[str, float]) -> Scenario:
-        robot = LinearReward(weights, self.robot_reward.params, self.road, self.dynamics, who="robot weights")
-        return replace(self, robot_reward=robot)
 
     # ------------------------------------------------------------------ initial states
     def sample_starts(self, n: int, generator: torch.Generator, dist: StartDistribution | None = None) -> Situation:
