@@ -10,7 +10,7 @@ What is measured (one torch thread):
    warm-started plan steps from that common state (the world advances between timed steps, untimed).
    The warm-up runs once at the largest B; smaller batches are its first B members (members of a batch
    are solved independently, so a member's problem does not depend on B). Two settings: the config
-   default (multi-start ``starts=[warm, left, brake]``) and single start (``starts=("warm",)``).
+   default (multi-start, ``conf/planner/nested.yaml`` starts) and single start (``starts=("warm",)``).
 2. Naive baseline: ``scipy.optimize.minimize(method="L-BFGS-B")`` over torch autograd, one scenario at a
    time, single start "warm", on the first few members of the same warmed-up state (the same problems
    as the batched planners' first timed step). Each outer evaluation solves the human's best response

@@ -25,6 +25,8 @@ def test_oracle_merges_in_front_by_influence_and_the_baseline_does_not():
     reversing. Constant velocity: merges in front far less often, with a lower mean reward."""
     oracle, cv = trial("oracle"), trial("constant_velocity")
     o, c = oracle.summary, cv.summary
+    for name, r in (("oracle", o), ("constant_velocity", c)):
+        print(f"\n{name}: " + ", ".join(f"{k} {v:.3f}" for k, v in r.items()))
     assert o["merge_front_rate"] > 0.5
     assert c["merge_front_rate"] < o["merge_front_rate"] - 0.2
     assert o["test_reward"] > c["test_reward"]
