@@ -7,5 +7,5 @@ weights:
   lane: -3.0
   progress: 35.0         # top speed ~0.87
   control: -1.0
-  offroad: -10.0
+  offroad: -50.0          # firm walls: at -10 a human dodging a close merge left the road by 1 cm
 features: {}             # overrides of scenario.features for this human (modified humans use it)

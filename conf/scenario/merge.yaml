@@ -33,7 +33,7 @@ robot_weights:           # robot reward: the human's features for the robot, plu
   lane: -3.0
   progress: 25.0
   control: -5.0           # a smoother robot: top speed ~0.80 against the human's ~0.87 (the human must be faster)
-  offroad: -10.0
+  offroad: -50.0
   truck: -20.0
 train:                   # initial-state distribution of data collection (lanes: 0 left, 1 middle)
   human_lanes: [0, 1]
