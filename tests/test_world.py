@@ -57,7 +57,7 @@ def test_hard_braking_stops_the_car_but_never_reverses(scenario):
     traj = scenario.dynamics.rollout(x0, u)
 
     assert (traj[..., 2] >= 0).all()
-    assert traj[0, -1, 2] == 0.0  # it does come to a stop
+    assert traj[0, -1, 2] < 1e-6  # it does come to a stop (the smooth floor leaves ~1e-24)
     assert (torch.diff(traj[0, :, 1]) >= 0).all()
     unfloored = Dynamics(dt=scenario.dynamics.dt, friction=scenario.dynamics.friction, min_speed=None)
     assert unfloored.rollout(x0, u)[0, -1, 2] < 0  # the floor is what prevents reversing
@@ -268,3 +268,25 @@ def test_unbounded_scenario_swaps_the_control_bound_for_quadratic_effort(scenari
     human = DefaultHuman(scen, load_conf("human", "default"))
     assert "control" not in human.reward.names
     assert human.reward.theta[human.reward.names.index("effort")] == -0.6
+
+
+def test_speed_floor_is_smooth_and_exact_away_from_zero(scenario):
+    """Gradients survive braking to a stop (Newton needs them), and cruising speeds are untouched."""
+    dyn = scenario.dynamics
+    x0 = torch.tensor([[0.0, 0.0, 0.2, math.pi / 2]], dtype=DTYPE)
+    u = torch.full((1, 5, 2), -3.0, dtype=DTYPE).requires_grad_(True)
+    (g,) = torch.autograd.grad(dyn.rollout(x0, u)[..., 1].sum(), u)
+    assert (g[0, :, 0].abs() > 0).all()  # a hard clamp would give exactly 0 here
+    cruise = torch.tensor([[0.0, 0.0, 0.85, math.pi / 2]], dtype=DTYPE)
+    plain = Dynamics(dt=dyn.dt, friction=dyn.friction, min_speed=None)
+    u2 = torch.full((1, 5, 2), 0.5, dtype=DTYPE)
+    assert torch.equal(dyn.rollout(cruise, u2), plain.rollout(cruise, u2))
+
+
+def test_training_starts_never_overlap_the_robot(scenario):
+    """A human sampled into the robot's lane starts at least min_gap_same_lane behind it."""
+    sit = scenario.sample_starts(500, torch.Generator().manual_seed(3))
+    same = sit.x_H[:, 0] == sit.x_R[:, 0]
+    gaps = sit.x_R[:, 1] - sit.x_H[:, 1]
+    assert same.any() and (gaps[same] >= scenario.train.min_gap_same_lane - 1e-12).all()
+    assert (gaps[~same] < scenario.train.min_gap_same_lane).any()  # other lanes keep the close gaps

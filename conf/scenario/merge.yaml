@@ -3,7 +3,7 @@
 name: merge
 dt: 0.1                  # s per step (original simulator)
 friction: 1.0            # v += dt (a - friction v): with it the features alone give a top speed (original simulator)
-min_speed: 0.0           # speed floor: cars brake to a stop but do not reverse (null disables)
+min_speed: 0.0           # speed floor: cars brake to a stop but do not reverse (null disables); smooth, see dynamics.py
 episode_steps: 50        # 5 s episodes: every method's cumulative reward is comparable
 robot_lane: 1            # middle
 human_sees_trucks: true  # trucks count as other vehicles in the human's car-proximity feature
@@ -38,6 +38,7 @@ robot_weights:           # robot reward: the human's features for the robot, plu
 train:                   # initial-state distribution of data collection (lanes: 0 left, 1 middle)
   human_lanes: [0, 1]
   gap: [0.05, 0.5]
+  min_gap_same_lane: 0.2   # a human in the robot's (middle) lane starts clear of it
   human_speed: [0.85, 1.0]
   robot_speed: [0.75, 0.85]
 test:                    # the fixed, harder test subset: human in the left lane at close gaps

@@ -10,6 +10,9 @@ singular Hessian, and Newton converging linearly). With this update every contro
 alpha = pi/2 drives up the road (+y). Speeds are floored at `min_speed` (default 0): a car brakes to a
 stop but cannot reverse. Nothing in the paper's features forbids v < 0, and behind a static truck an
 unconstrained car backs away from it; the floor is the physical rule (brakes do not drive backwards).
+The floor is smooth, ``v' = m + softplus(k (v_raw - m)) / k`` with sharpness k = 100 per unit speed: a hard
+clamp puts the optimum of a braking car on a kink where Newton cannot converge (measured: best responses
+stalling at max_iter), and above m + 0.4 the softplus equals v_raw to the last bit (exp(-40) ~ 4e-18).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ class Dynamics:
     dt: float = 0.1
     friction: float = 1.0
     min_speed: float | None = 0.0
+    floor_sharpness: float = 100.0
 
     def rollout(self, x0: torch.Tensor, u: torch.Tensor) -> torch.Tensor:
         """States x_1..x_T (shape (..., T, 4)) reached from x0 (..., 4) under controls u (..., T, 2).
@@ -55,14 +59,15 @@ class Dynamics:
         v = v0[..., None] * decay ** (k + 1) + a @ lower.T
         if self.min_speed is None:
             return v
-        floored = (v < self.min_speed).any(-1, keepdim=True)
-        if not bool(floored.any()):
+        m, k = self.min_speed, self.floor_sharpness
+        near = (v < m + 40.0 / k).any(-1, keepdim=True)  # rows where the floor changes any bit
+        if not bool(near.any()):
             return v
         speeds, vt = [], v0
         for t in range(T):
-            vt = torch.clamp(decay * vt + self.dt * a[..., t], min=self.min_speed)
+            vt = m + torch.nn.functional.softplus(k * (decay * vt + self.dt * a[..., t] - m)) / k
             speeds.append(vt)
-        return torch.where(floored, torch.stack(speeds, dim=-1), v)  # per row: a member's batch-mates don't matter
+        return torch.where(near, torch.stack(speeds, dim=-1), v)  # per row: a member's batch-mates don't matter
 
     def step(self, x: torch.Tensor, u: torch.Tensor) -> torch.Tensor:
         """One step: x (..., 4), u (..., 2) -> next state (..., 4)."""

@@ -77,6 +77,7 @@ class StartDistribution:
     gap: tuple[float, float]
     human_speed: tuple[float, float]
     robot_speed: tuple[float, float]
+    min_gap_same_lane: float = 0.0  # a human starting in the robot's lane starts at least this far behind
 
     def __post_init__(self) -> None:
         for name in ("gap", "human_speed", "robot_speed"):
@@ -152,7 +153,7 @@ class Scenario:
                 if not 0 <= i < len(road.centres):
                     raise ValueError(f"scenario start lane {i} is not a lane (0..{len(road.centres) - 1})")
             return StartDistribution(lanes, tuple(map(float, c["gap"])), tuple(map(float, c["human_speed"])),
-                                     tuple(map(float, c["robot_speed"])))
+                                     tuple(map(float, c["robot_speed"])), float(c.get("min_gap_same_lane", 0.0)))
 
         robot = LinearReward(robot_w, params, road, dyn, who="scenario.robot_weights")
         t = cfg["trucks"]
@@ -185,7 +186,12 @@ class Scenario:
         heading = torch.full((n,), math.pi / 2, dtype=DTYPE)
         zeros = torch.zeros(n, dtype=DTYPE)
         x_R = torch.stack([zeros + centres[self.robot_lane], zeros, uniform(dist.robot_speed), heading], -1)
-        x_H = torch.stack([centres[lanes], -uniform(dist.gap), uniform(dist.human_speed), heading], -1)
+        gap = uniform(dist.gap)
+        same = lanes == self.robot_lane  # no start overlapping the robot: redraw from [max(lo, min_gap), hi]
+        lo = max(dist.gap[0], min(dist.min_gap_same_lane, dist.gap[1]))
+        gap = torch.where(same, lo + (dist.gap[1] - lo) * (gap - dist.gap[0]) / max(dist.gap[1] - dist.gap[0], 1e-12),
+                          gap)
+        x_H = torch.stack([centres[lanes], -gap, uniform(dist.human_speed), heading], -1)
         trucks = torch.stack([
             torch.stack([zeros + centres[i], zeros + self.truck_ahead, zeros + self.truck_speed], -1)
             for i in self.truck_lanes
