@@ -4,8 +4,9 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 PORT    ?= 5000
-# The demo: a small oracle-vs-baseline sweep (2 learners x 2 seeds, 8 test episodes each), in parallel.
-DEMO    ?= learner=oracle,constant_velocity seed=0,1 n_test_episodes=8
+# The demo: a small oracle-vs-baseline sweep (2 trials, 8 test episodes each) in parallel; ~6-7 min on 2 cores.
+# (Neither learner uses data and the test episodes are fixed, so a second seed would repeat the numbers.)
+DEMO    ?= learner=oracle,constant_velocity n_test_episodes=8
 
 .PHONY: install demo test bench lint ui clean
 
