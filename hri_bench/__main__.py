@@ -43,10 +43,18 @@ def main(cfg: DictConfig) -> float:
     tags = {"trial_hash": trial_hash(resolved), "learner": resolved["learner"]["name"],
             "human": resolved["human"]["name"], "n_samples": str(resolved["n_samples"]),
             "seed": str(resolved["seed"]), "scenario": resolved["scenario"]["name"]}
-    with tracking.trial_run(uri, resolved["tracking"]["experiment"], run_name(resolved), tags) as log:
-        log.params(tracking.flatten(resolved))
-        log.text(OmegaConf.to_yaml(cfg, resolve=True), "config.yaml")
-        result = run_trial(resolved, log, setup)
+    from hri_bench.planning.errors import PlannerDivergedError
+
+    try:
+        with tracking.trial_run(uri, resolved["tracking"]["experiment"], run_name(resolved), tags) as log:
+            log.params(tracking.flatten(resolved))
+            log.text(OmegaConf.to_yaml(cfg, resolve=True), "config.yaml")
+            result = run_trial(resolved, log, setup)
+    except PlannerDivergedError as e:  # the run is already marked FAILED with the error
+        if HydraConfig.get().mode == RunMode.RUN:
+            print(f"hri_bench: error: {e} ({run_name(resolved)})", file=sys.stderr)
+            sys.exit(1)
+        raise
     s = result.summary
     print(f"{run_name(resolved)}: test_reward {s['test_reward']:.3f} merge_front {s['merge_front_rate']:.2f} "
           f"collisions {int(s['collisions'])} offroad {int(s['offroad'])} wall {s['wall_time']:.1f}s")

@@ -80,6 +80,8 @@ def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None, setup: Tria
     summary.update(wall_time=wall, fit_time=t_fit, eval_time=wall - t_fit)
     if getattr(robot, "plans", 0):  # planner health: outer evaluations and plans that missed the tolerance
         summary.update(planner_evaluations=robot.evaluations, planner_unconverged_rate=robot.unconverged / robot.plans)
+    if getattr(setup.human, "solves", 0):  # the ground-truth human's best responses that missed inner_tol
+        summary["human_unconverged_rate"] = setup.human.unconverged / setup.human.solves
     summary.update({f"learned.{k}": v for k, v in learner.logged_params().items()})
     result = TrialResult(summary, measures, episodes, wall)
     if log is not None:

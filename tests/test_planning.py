@@ -278,3 +278,14 @@ def test_planner_config_rejects_invalid_values(planner_cfg, overrides, message):
     """A horizon < 1 or an unknown start plan is a ValueError naming the culprit."""
     with pytest.raises(ValueError, match=message):
         PlannerConfig(**{**planner_cfg, **overrides})
+
+
+def test_a_diverging_best_response_raises_a_clear_error():
+    """A non-finite objective stops the solver with PlannerDivergedError naming the problem."""
+    from hri_bench.planning.errors import PlannerDivergedError
+
+    def f(u, idx):
+        return -(u**2).sum(-1) + torch.log(u[:, 0] - 10.0)  # log of a negative number: nan
+
+    with pytest.raises(PlannerDivergedError, match="best response diverged: non-finite"):
+        newton_maximize(f, torch.zeros(2, 3, dtype=DTYPE))

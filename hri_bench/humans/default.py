@@ -40,9 +40,15 @@ class DefaultHuman(HumanSimulator):
             raise ValueError(f"human.horizon must be >= 1, got {self.horizon}")
         self.reward = human_reward(scenario, cfg["weights"], cfg.get("features") or {})
         self.best_response = BestResponse(self.reward, self.horizon, tol=inner_tol, max_iter=inner_max_iter)
+        self.solves = 0
+        self.unconverged = 0
 
     def act(self, sit: Situation, u_R: torch.Tensor, warm_H: torch.Tensor) -> torch.Tensor:
-        return self.best_response.solve(sit, u_R.detach(), warm_H)[0]
+        u_H = self.best_response.solve(sit, u_R.detach(), warm_H)[0]
+        converged = self.best_response.last_converged
+        self.solves += int(converged.numel())
+        self.unconverged += int((~converged).sum())
+        return u_H
 
     def true_model(self) -> HumanModel:
         return BestResponseModel(self.best_response)
