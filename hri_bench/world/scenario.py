@@ -21,6 +21,15 @@ from hri_bench.world.rewards import LinearReward
 from hri_bench.world.road import Road
 
 
+def _bounded(weights: Mapping[str, float], control_bounds: bool, effort_weight: float) -> dict[str, float]:
+    """Weights with the bounded-control feature swapped for quadratic effort where bounds are off."""
+    w = dict(weights)
+    if not control_bounds:
+        w.pop("control", None)
+        w["effort"] = effort_weight
+    return w
+
+
 def _check_numbers(cfg: Mapping) -> None:
     """Scalars of the scenario config must be finite numbers (and sizes, dt positive)."""
     checks = {"dt": cfg["dt"], "friction": cfg["friction"], "trucks.ahead": cfg["trucks"]["ahead"],
@@ -118,11 +127,7 @@ class Scenario:
         control feature is dropped and the quadratic effort cost ``effort_weight * (a^2 + w^2)`` (the
         original simulator's control term) keeps plans finite. Applied to the robot's and every human's
         reward alike."""
-        w = dict(weights)
-        if not self.control_bounds:
-            w.pop("control", None)
-            w["effort"] = self.effort_weight
-        return w
+        return _bounded(weights, self.control_bounds, self.effort_weight)
 
     # ------------------------------------------------------------------ construction
     @staticmethod
@@ -139,10 +144,7 @@ class Scenario:
         params = FeatureParams(**{k: float(v) for k, v in cfg["features"].items()})
         bounds = bool(cfg.get("control_bounds", True))
         effort = float(cfg.get("effort_weight", 0.0))
-        robot_w = dict(cfg["robot_weights"])
-        if not bounds:
-            robot_w.pop("control", None)
-            robot_w["effort"] = effort
+        robot_w = _bounded(cfg["robot_weights"], bounds, effort)
         steps = int(cfg["episode_steps"])
         if steps < 1:
             raise ValueError(f"scenario.episode_steps must be >= 1, got {steps}")
