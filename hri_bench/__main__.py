@@ -19,6 +19,13 @@ from omegaconf import DictConfig, OmegaConf
 CONF = str(Path(__file__).resolve().parent.parent / "conf")
 
 
+def _fail_single_run(message: str, code: int) -> None:
+    """A single run ends with one line on stderr; in a sweep the error goes to Hydra (the job fails)."""
+    if HydraConfig.get().mode == RunMode.RUN:
+        print(f"hri_bench: error: {message}", file=sys.stderr)
+        sys.exit(code)
+
+
 @hydra.main(config_path=CONF, config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> float:
     """Run one trial, log it to MLflow, print and return its mean test reward."""
@@ -32,9 +39,7 @@ def main(cfg: DictConfig) -> float:
     try:
         setup = build_setup(resolved)  # every config error before any work (and before a run is created)
     except (ConfigError, ValueError, KeyError, TypeError) as e:
-        if HydraConfig.get().mode == RunMode.RUN:
-            print(f"hri_bench: error: {e}", file=sys.stderr)
-            sys.exit(2)
+        _fail_single_run(str(e), code=2)
         raise
     from hri_bench import tracking  # mlflow imports in ~2 s: only once the config is known to be good
     from hri_bench.trial import run_trial
@@ -51,9 +56,7 @@ def main(cfg: DictConfig) -> float:
             log.text(OmegaConf.to_yaml(cfg, resolve=True), "config.yaml")
             result = run_trial(resolved, log, setup)
     except PlannerDivergedError as e:  # the run is already marked FAILED with the error
-        if HydraConfig.get().mode == RunMode.RUN:
-            print(f"hri_bench: error: {e} ({run_name(resolved)})", file=sys.stderr)
-            sys.exit(1)
+        _fail_single_run(f"{e} ({run_name(resolved)})", code=1)
         raise
     s = result.summary
     print(f"{run_name(resolved)}: test_reward {s['test_reward']:.3f} merge_front {s['merge_front_rate']:.2f} "

@@ -87,16 +87,16 @@ class TrialLogger:
         _log_params(self.client, self.run_id, params)
 
     def metrics(self, values: Mapping[str, float], step: int = 0) -> None:
-        now = int(time.time() * 1000)
-        items = [Metric(k, float(v), now, step) for k, v in values.items()]
-        for i in range(0, len(items), 500):
-            self.client.log_batch(self.run_id, metrics=items[i:i + 500])
+        self._log([(k, v, step) for k, v in values.items()])
 
     def series(self, key: str, values: list[float]) -> None:
         """One metric over steps 0..n-1 (e.g. the reward of each test episode), in one call."""
+        self._log([(key, v, i) for i, v in enumerate(values)])
+
+    def _log(self, entries: list[tuple[str, float, int]]) -> None:
         now = int(time.time() * 1000)
-        items = [Metric(key, float(v), now, i) for i, v in enumerate(values)]
-        for i in range(0, len(items), 500):
+        items = [Metric(k, float(v), now, step) for k, v, step in entries]
+        for i in range(0, len(items), 500):  # MLflow's log_batch takes at most 1000 metrics
             self.client.log_batch(self.run_id, metrics=items[i:i + 500])
 
     def tags(self, tags: Mapping[str, str]) -> None:

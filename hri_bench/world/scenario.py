@@ -30,6 +30,13 @@ def _bounded(weights: Mapping[str, float], control_bounds: bool, effort_weight: 
     return w
 
 
+def _lane(i: int, road: Road, where: str) -> int:
+    """A lane index of the config, checked against the road (0 = left lane)."""
+    if not 0 <= int(i) < len(road.centres):
+        raise ValueError(f"scenario lane index {i} ({where}) is not a lane (0..{len(road.centres) - 1})")
+    return int(i)
+
+
 def _check_numbers(cfg: Mapping) -> None:
     """Scalars of the scenario config must be finite numbers (and sizes, dt positive)."""
     checks = {"dt": cfg["dt"], "friction": cfg["friction"], "trucks.ahead": cfg["trucks"]["ahead"],
@@ -136,8 +143,6 @@ class Scenario:
         _check_numbers(cfg)
         dyn = Dynamics(dt=float(cfg["dt"]), friction=float(cfg["friction"]),
                        min_speed=None if cfg.get("min_speed") is None else float(cfg["min_speed"]))
-        if dyn.dt <= 0 or not math.isfinite(dyn.dt):
-            raise ValueError(f"scenario.dt must be a positive number, got {dyn.dt}")
         if dyn.friction < 0:
             raise ValueError(f"scenario.friction must be >= 0, got {dyn.friction}")
         road = Road(lane_width=float(cfg["road"]["lane_width"]), centres=tuple(float(c) for c in cfg["road"]["centres"]))
@@ -150,23 +155,16 @@ class Scenario:
             raise ValueError(f"scenario.episode_steps must be >= 1, got {steps}")
 
         def starts(c: Mapping) -> StartDistribution:
-            lanes = tuple(int(i) for i in c["human_lanes"])
-            for i in lanes:
-                if not 0 <= i < len(road.centres):
-                    raise ValueError(f"scenario start lane {i} is not a lane (0..{len(road.centres) - 1})")
+            lanes = tuple(_lane(i, road, "train/test human_lanes") for i in c["human_lanes"])
             return StartDistribution(lanes, tuple(map(float, c["gap"])), tuple(map(float, c["human_speed"])),
                                      tuple(map(float, c["robot_speed"])), float(c.get("min_gap_same_lane", 0.0)))
 
         robot = LinearReward(robot_w, params, road, dyn, who="scenario.robot_weights")
         t = cfg["trucks"]
-        for i in (int(cfg["robot_lane"]), *t["lanes"]):
-            if not 0 <= int(i) < len(road.centres):
-                raise ValueError(f"scenario lane index {i} (robot_lane / trucks.lanes) is not a lane "
-                                 f"(0..{len(road.centres) - 1})")
         return Scenario(
             name=str(cfg["name"]), dynamics=dyn, road=road, robot_reward=robot, human_params=params,
-            episode_steps=steps, robot_lane=int(cfg["robot_lane"]),
-            truck_lanes=tuple(int(i) for i in t["lanes"]), truck_ahead=float(t["ahead"]),
+            episode_steps=steps, robot_lane=_lane(cfg["robot_lane"], road, "robot_lane"),
+            truck_lanes=tuple(_lane(i, road, "trucks.lanes") for i in t["lanes"]), truck_ahead=float(t["ahead"]),
             truck_speed=float(t["speed"]), train=starts(cfg["train"]), test=starts(cfg["test"]),
             test_seed=int(cfg["test"]["seed"]), car_length=float(cfg["car"]["length"]),
             car_width=float(cfg["car"]["width"]), truck_length=float(t["length"]), truck_width=float(t["width"]),
@@ -189,7 +187,7 @@ class Scenario:
         zeros = torch.zeros(n, dtype=DTYPE)
         x_R = torch.stack([zeros + centres[self.robot_lane], zeros, uniform(dist.robot_speed), heading], -1)
         gap = uniform(dist.gap)
-        same = lanes == self.robot_lane  # no start overlapping the robot: redraw from [max(lo, min_gap), hi]
+        same = lanes == self.robot_lane  # no start overlapping the robot: map the gap onto [max(lo, min_gap), hi]
         lo = max(dist.gap[0], min(dist.min_gap_same_lane, dist.gap[1]))
         gap = torch.where(same, lo + (dist.gap[1] - lo) * (gap - dist.gap[0]) / max(dist.gap[1] - dist.gap[0], 1e-12),
                           gap)
