@@ -2,12 +2,14 @@
 
 Register with a decorator (``@register_human("name")`` / ``@register_learner("name")``), or from an outside
 package through the entry-point groups ``hri_bench.humans`` and ``hri_bench.learners`` (value:
-``module:Class``). Every registered name needs a ``conf/<group>/<name>.yaml`` so Hydra can compose it.
+``module:Class``). Built-ins are found by importing every module of the packages ``hri_bench.humans`` and
+``hri_bench.learners`` (except ``base``), so a new plugin is one new file. Every registered name needs a ``conf/<group>/<name>.yaml`` so Hydra can compose it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+import pkgutil
 from importlib import import_module
 from importlib.metadata import entry_points
 from typing import TypeVar
@@ -18,8 +20,8 @@ T = TypeVar("T")
 class Registry:
     """Name -> class, filled by decorators and, lazily, by entry points."""
 
-    def __init__(self, kind: str, group: str, builtins: tuple[str, ...]) -> None:
-        self.kind, self.group, self.builtins = kind, group, builtins
+    def __init__(self, kind: str, group: str, package: str) -> None:
+        self.kind, self.group, self.package = kind, group, package
         self._items: dict[str, type] = {}
         self._loaded = False
 
@@ -36,11 +38,17 @@ class Registry:
         if self._loaded:
             return
         self._loaded = True
-        for module in self.builtins:
+        for module in self.builtins():
             import_module(module)
         for ep in entry_points(group=self.group):
             if ep.name not in self._items:
                 self.register(ep.name)(ep.load())
+
+    def builtins(self) -> list[str]:
+        """Modules of the built-in package (one per plugin; `base` and private modules hold no plugin)."""
+        pkg = import_module(self.package)
+        return [f"{self.package}.{m.name}" for m in pkgutil.iter_modules(pkg.__path__)
+                if not m.name.startswith("_") and m.name != "base"]
 
     def get(self, name: str) -> type:
         self._load()
@@ -53,7 +61,7 @@ class Registry:
         return sorted(self._items)
 
 
-HUMANS = Registry("human", "hri_bench.humans", ("hri_bench.humans.default",))
-LEARNERS = Registry("learner", "hri_bench.learners", ("hri_bench.learners.oracle", "hri_bench.learners.constant_velocity"))
+HUMANS = Registry("human", "hri_bench.humans", "hri_bench.humans")
+LEARNERS = Registry("learner", "hri_bench.learners", "hri_bench.learners")
 register_human = HUMANS.register
 register_learner = LEARNERS.register

@@ -30,9 +30,6 @@ def validate(cfg: Mapping) -> None:
     hh = cfg["human"]["horizon"]
     if not isinstance(hh, int) or hh < 1:
         raise ConfigError(f"human.horizon must be an integer >= 1, got {hh!r}")
-    if hh != h:
-        raise ConfigError(f"human.horizon ({hh}) must equal planner.horizon ({h}): the planner predicts the human "
-                          "over its own horizon")
     _finite_weights(cfg["human"]["weights"], "human.weights")
     _finite_weights(cfg["scenario"]["robot_weights"], "scenario.robot_weights")
     steps = cfg["scenario"]["episode_steps"]

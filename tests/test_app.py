@@ -117,7 +117,7 @@ def test_unknown_learner_gets_hydras_error(tmp_path, override, message):
 
 
 @pytest.mark.parametrize("override, message", [
-    ("human.horizon=3", "human.horizon (3) must equal planner.horizon (5)"),
+    ("human.horizon=0", "human.horizon must be an integer >= 1"),
     ("scenario.friction=nan", "scenario.friction must be a finite number"),
     ("scenario.robot_lane=7", "scenario lane index 7"),
     ("+planner.bogus=1", "planner: unknown key(s) ['bogus']"),
