@@ -4,6 +4,7 @@ defaults:
   - human: default
   - learner: oracle
   - planner: nested
+  - data: default
   - override hydra/launcher: joblib   # -m runs trials in parallel: joblib's n_jobs=-1, one worker per core
   - _self_
 
@@ -11,7 +12,8 @@ n_samples: 0             # executed interaction time steps of data the learner m
 seed: 0
 n_test_episodes: 50      # fixed test episodes (the harder subset), identical for every trial
 torch_threads: 1         # torch.set_num_threads, first thing in every job
-progress: false          # tqdm bar over episode steps
+progress: false          # tqdm bars over collection, training and episode steps
+cache_dir: .hri_cache    # datasets and trained models by config hash (relative to the launch dir); null: off
 tracking:
   uri: null              # null: sqlite:///<launch dir>/mlflow.db (or $MLFLOW_TRACKING_URI)
   experiment: hri_bench

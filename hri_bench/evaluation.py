@@ -47,7 +47,7 @@ def run_episodes(scenario: Scenario, robot: Robot, human: HumanSimulator, start:
         u_H = human.act(sit, u_R, warm_H).detach()
         warm_H = shift(u_H)
         x_R, x_H = dyn.step(sit.x_R, u_R[:, 0]), dyn.step(sit.x_H, u_H[:, 0])
-        nxt = sit.advance(x_R, x_H, dyn.dt)
+        nxt = sit.advance(x_R, x_H, dyn.dt, torch.cat([u_R[:, 0], u_H[:, 0]], dim=-1))
         r = scenario.robot_reward.per_step(
             sit.x_R, u_R[:, :1], x_H[:, None, None, :2], nxt.trucks[:, None, :, :2]
         )[:, 0]

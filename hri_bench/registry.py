@@ -20,7 +20,7 @@ T = TypeVar("T")
 class Registry:
     """Name -> class, filled by decorators and, lazily, by entry points."""
 
-    def __init__(self, kind: str, group: str, package: str) -> None:
+    def __init__(self, kind: str, group: str, package: str | None = None) -> None:
         self.kind, self.group, self.package = kind, group, package
         self._items: dict[str, type] = {}
         self._loaded = False
@@ -46,6 +46,8 @@ class Registry:
 
     def builtins(self) -> list[str]:
         """Modules of the built-in package (one per plugin; `base` and private modules hold no plugin)."""
+        if self.package is None:
+            return []
         pkg = import_module(self.package)
         return [f"{self.package}.{m.name}" for m in pkgutil.iter_modules(pkg.__path__)
                 if not m.name.startswith("_") and m.name != "base"]

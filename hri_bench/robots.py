@@ -1,4 +1,4 @@
-"""Robot policies run in episodes: a planner with a human model, or (later) a learned policy."""
+"""Robot policies run in episodes: a planner with a human model, a fixed behaviour, or a learned policy."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import torch
 
 from hri_bench.planning.human_model import HumanModel
 from hri_bench.planning.nested import NestedPlanner, shift
+from hri_bench.world.dynamics import Dynamics
 from hri_bench.world.scenario import Situation
 
 
@@ -45,3 +46,16 @@ class PlanningRobot(Robot):
         self.plans += int(res.converged.numel())
         self.unconverged += int((~res.converged).sum())
         return res.u_R
+
+
+class ConstantVelocityRobot(Robot):
+    """Keeps its speed and heading (the off-policy data's robot, and the robot parked in isolation data)."""
+
+    def __init__(self, dynamics: Dynamics, horizon: int) -> None:
+        self.dynamics, self.horizon = dynamics, horizon
+
+    def reset(self, batch: int) -> None:
+        pass
+
+    def act(self, sit: Situation) -> torch.Tensor:
+        return self.dynamics.constant_velocity_controls(sit.x_R, self.horizon)

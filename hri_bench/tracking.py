@@ -108,6 +108,10 @@ class TrialLogger:
     def text(self, text: str, name: str) -> None:
         self.client.log_text(self.run_id, text, name)
 
+    def artifacts(self, directory: str | os.PathLike, path: str) -> None:
+        """A directory's files (e.g. a trained model) under artifact path `path`."""
+        self.client.log_artifacts(self.run_id, str(directory), path)
+
     def dict(self, data: Mapping, name: str) -> None:
         self.client.log_dict(self.run_id, dict(data), name)
 

@@ -6,12 +6,14 @@ import hashlib
 import json
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
 
+from hri_bench.cache import ArtifactCache
 from hri_bench.evaluation import Episodes, outcome_measures, run_episodes, summarize
 from hri_bench.learners.base import TrialSetup
 from hri_bench.planning.nested import NestedPlanner, PlannerConfig
@@ -29,6 +31,8 @@ class TrialResult:
     measures: dict[str, np.ndarray]
     episodes: Episodes
     wall_time: float
+    curves: dict[str, list[float]] = field(default_factory=dict)
+    model_dir: Path | None = None
 
 
 def trial_hash(cfg: Mapping) -> str:
@@ -59,7 +63,9 @@ def build_setup(cfg: Mapping) -> TrialSetup:
     planner = NestedPlanner(scenario, pcfg)
     human = HUMANS.get(cfg["human"]["name"])(scenario, cfg["human"], inner_tol=pcfg.inner_tol,
                                              inner_max_iter=pcfg.inner_max_iter)
-    return TrialSetup(scenario, planner, human, int(cfg["n_samples"]), int(cfg["seed"]))
+    cache = ArtifactCache(cfg.get("cache_dir"))
+    return TrialSetup(scenario, planner, human, int(cfg["n_samples"]), int(cfg["seed"]), cfg=cfg, cache=cache,
+                      progress=bool(cfg.get("progress")))
 
 
 def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None, setup: TrialSetup | None = None) -> TrialResult:
@@ -83,7 +89,9 @@ def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None, setup: Tria
     if getattr(setup.human, "solves", 0):  # the ground-truth human's best responses that missed inner_tol
         summary["human_unconverged_rate"] = setup.human.unconverged / setup.human.solves
     summary.update({f"learned.{k}": v for k, v in learner.logged_params().items()})
-    result = TrialResult(summary, measures, episodes, wall)
+    if getattr(learner, "dir", None) is not None:
+        summary["model_from_cache"] = float(learner.from_cache)
+    result = TrialResult(summary, measures, episodes, wall, learner.curves(), learner.artifact_dir())
     if log is not None:
         log_result(log, cfg, setup.scenario, result)
     return result
@@ -96,6 +104,10 @@ def log_result(log: tracking.TrialLogger, cfg: Mapping, scenario: Scenario, resu
     log.metrics(result.summary)
     m = result.measures
     log.series("episode_reward", m["reward"].tolist())
+    for name, values in result.curves.items():
+        log.series(f"train.{name}", [float(v) for v in values])
+    if result.model_dir is not None:
+        log.artifacts(result.model_dir, "model")
     table = {k: v.astype(float).tolist() for k, v in m.items()}
     log.dict(table, "episodes.json")
     n_plot = int(cfg["tracking"].get("plot_episodes", 6))

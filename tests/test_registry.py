@@ -31,7 +31,7 @@ def test_unknown_name_lists_the_registered_ones():
 
 
 def test_a_name_cannot_be_taken_twice():
-    reg = Registry("thing", "hri_bench.none", ())
+    reg = Registry("thing", "hri_bench.none")
 
     @reg.register("a")
     class A: ...
@@ -48,5 +48,5 @@ def test_outside_packages_register_through_entry_points(monkeypatch):
             return type("PluginHuman", (), {})
 
     monkeypatch.setattr(registry, "entry_points", lambda group: [FakeEntryPoint()] if group == "test.group" else [])
-    reg = Registry("human", "test.group", ())
+    reg = Registry("human", "test.group")
     assert reg.get("from_plugin").__name__ == "PluginHuman"

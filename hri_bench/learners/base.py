@@ -1,26 +1,58 @@
-"""Common base of learners: built from config, `fit` returns the robot that runs the test episodes."""
+"""Common base of learners: built from config, `fit` returns the robot that runs the test episodes.
+
+A learner that trains (tom, mb_*, ppo) subclasses `TrainedLearner`: it names the spec that determines
+its trained artifact, `train(out)` collects data within the budget, trains and saves into the directory
+`out`, and `load(dir)` turns a saved artifact into a robot. `fit` looks the artifact up in the cache
+first, so a repeated trial neither recollects nor retrains, and a transfer trial can load a model trained
+against another human. What `train` writes beside the model is logged with the trial: `learned.json`
+(scalars such as IRL weights) and `curves.json` ({name: [values]}: training curves).
+"""
 
 from __future__ import annotations
 
+import json
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
+from hri_bench.cache import ArtifactCache
+from hri_bench.data.collect import Collector
 from hri_bench.humans.base import HumanSimulator
 from hri_bench.planning.nested import NestedPlanner
 from hri_bench.robots import Robot
 from hri_bench.world.scenario import Scenario
 
+MODEL_SCHEMA = 1  # bump when a learner's saved format changes: old cache entries are then not found
+
 
 @dataclass
 class TrialSetup:
-    """What a learner may use: the task, the planner, the ground-truth human (for data), budget and seed."""
+    """What a learner may use: the task, the planner, the ground-truth human (for data), budget and seed.
+
+    `cfg` is the full resolved trial config (learners take their cache specs from it); `collector`
+    gathers data from `human`.
+    """
 
     scenario: Scenario
     planner: NestedPlanner
     human: HumanSimulator
     n_samples: int
     seed: int
+    cfg: Mapping[str, Any] = field(default_factory=dict)
+    cache: ArtifactCache = field(default_factory=lambda: ArtifactCache(None))
+    progress: bool = False
+
+    @property
+    def collector(self) -> Collector:
+        return Collector(self.scenario, self.human, self.planner, self.cfg["data"], self.seed, self.progress)
+
+    def base_spec(self) -> dict[str, Any]:
+        """The config that determines any trained artifact of this trial (not tracking or test settings)."""
+        c = self.cfg
+        return {"schema": MODEL_SCHEMA, "scenario": c["scenario"], "human": c["human"], "planner": c["planner"],
+                "data": c["data"], "learner": c["learner"], "n_samples": self.n_samples, "seed": self.seed}
 
 
 class Learner(ABC):
@@ -36,3 +68,60 @@ class Learner(ABC):
     def logged_params(self) -> dict[str, float]:
         """Learned quantities worth logging (e.g. IRL weights); none by default."""
         return {}
+
+    def curves(self) -> dict[str, list[float]]:
+        """Training curves worth logging (metric name -> values by step); none by default."""
+        return {}
+
+    def artifact_dir(self) -> Path | None:
+        """Directory of the trained model, logged as the run's `model/` artifact; None if nothing is trained."""
+        return None
+
+
+class TrainedLearner(Learner):
+    """A learner whose trained artifact is cached under the hash of `spec()`."""
+
+    kind: str = "model"  # cache sub-directory
+
+    def __init__(self, cfg: Mapping, setup: TrialSetup) -> None:
+        super().__init__(cfg, setup)
+        self.dir: Path | None = None
+        self.from_cache = False
+
+    def spec(self) -> dict[str, Any]:
+        """What determines the trained artifact; by default the trial's config without test/tracking keys."""
+        return self.setup.base_spec()
+
+    @abstractmethod
+    def train(self, out: Path) -> None:
+        """Collect data within the budget, train, and save everything `load` needs into `out`."""
+
+    @abstractmethod
+    def load(self, path: Path) -> Robot:
+        """The robot that acts with the artifact saved in `path`."""
+
+    def fit(self) -> Robot:
+        cache = self.setup.cache
+        hits = cache.hits
+        self.dir = cache.get_or_build(self.kind, self.spec(), self.train)
+        self.from_cache = cache.hits > hits
+        return self.load(self.dir)
+
+    def _json(self, name: str) -> dict:
+        if self.dir is None or not (self.dir / name).exists():
+            return {}
+        return json.loads((self.dir / name).read_text())
+
+    def logged_params(self) -> dict[str, float]:
+        return self._json("learned.json")
+
+    def curves(self) -> dict[str, list[float]]:
+        return self._json("curves.json")
+
+    def artifact_dir(self) -> Path | None:
+        return self.dir
+
+
+def write_json(path: Path, data: Mapping) -> None:
+    """Small helper for `train`: learned.json / curves.json."""
+    path.write_text(json.dumps(dict(data), indent=1, sort_keys=True))

@@ -55,11 +55,16 @@ def _check_numbers(cfg: Mapping) -> None:
 
 @dataclass(frozen=True)
 class Situation:
-    """Batched current state of the world: robot (B, 4), human (B, 4), trucks (B, M, 3) as (x, y, v)."""
+    """Batched current state of the world: robot (B, 4), human (B, 4), trucks (B, M, 3) as (x, y, v).
+
+    `history` (B, t, 4) holds the controls both cars executed so far this episode, oldest first, as
+    (a_R, omega_R, a_H, omega_H); None before anything ran. Black-box human models read it.
+    """
 
     x_R: torch.Tensor
     x_H: torch.Tensor
     trucks: torch.Tensor
+    history: torch.Tensor | None = None
 
     @property
     def batch(self) -> int:
@@ -73,16 +78,33 @@ class Situation:
         return torch.stack([x, y], dim=-1)
 
     def index(self, idx: torch.Tensor | slice) -> Situation:
-        return Situation(self.x_R[idx], self.x_H[idx], self.trucks[idx])
+        h = None if self.history is None else self.history[idx]
+        return Situation(self.x_R[idx], self.x_H[idx], self.trucks[idx], h)
 
     def repeat(self, k: int) -> Situation:
         """Each member repeated k times in a row (member-major), for multi-start planning."""
-        return Situation(*(t.repeat_interleave(k, dim=0) for t in (self.x_R, self.x_H, self.trucks)))
+        h = None if self.history is None else self.history.repeat_interleave(k, dim=0)
+        return Situation(*(t.repeat_interleave(k, dim=0) for t in (self.x_R, self.x_H, self.trucks)), h)
 
-    def advance(self, x_R: torch.Tensor, x_H: torch.Tensor, dt: float) -> Situation:
+    def past(self, length: int) -> torch.Tensor:
+        """The last `length` executed control pairs (B, length, 4), zero-padded before the episode began."""
+        out = torch.zeros(self.batch, length, 4, dtype=self.x_R.dtype)
+        if self.history is not None and length > 0:
+            h = self.history[:, -length:]
+            if h.shape[1]:
+                out[:, length - h.shape[1]:] = h
+        return out
+
+    def advance(self, x_R: torch.Tensor, x_H: torch.Tensor, dt: float,
+                executed: torch.Tensor | None = None) -> Situation:
+        """The next situation: new car states, trucks moved on, `executed` (B, 4) appended to the history."""
         trucks = self.trucks.clone()
         trucks[..., 1] += dt * trucks[..., 2]
-        return Situation(x_R, x_H, trucks)
+        history = self.history
+        if executed is not None:
+            prev = history if history is not None else executed.new_zeros(self.batch, 0, 4)
+            history = torch.cat([prev, executed[:, None]], dim=1)
+        return Situation(x_R, x_H, trucks, history)
 
 
 @dataclass(frozen=True)
