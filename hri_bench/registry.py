@@ -3,13 +3,14 @@
 Register with a decorator (``@register_human("name")`` / ``@register_learner("name")``), or from an outside
 package through the entry-point groups ``hri_bench.humans`` and ``hri_bench.learners`` (value:
 ``module:Class``). Built-ins are found by importing every module of the packages ``hri_bench.humans`` and
-``hri_bench.learners`` (except ``base``), so a new plugin is one new file. Every registered name needs a ``conf/<group>/<name>.yaml`` so Hydra can compose it.
+``hri_bench.learners`` (except ``base``), so a new plugin is one new file.
+Every registered name needs a ``conf/<group>/<name>.yaml`` so Hydra can compose it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 import pkgutil
+from collections.abc import Callable
 from importlib import import_module
 from importlib.metadata import entry_points
 from typing import TypeVar

@@ -131,7 +131,8 @@ class Collector:
 
     def off_policy(self, n: int, tag: object = 0) -> Dataset:
         g = generator(self.seed, "off_policy", tag)
-        return self._run("off_policy", self._cv(), lambda k: off_policy_starts(self.scenario, self.cfg["off_policy"], k, g), n)
+        cfg = self.cfg["off_policy"]
+        return self._run("off_policy", self._cv(), lambda k: off_policy_starts(self.scenario, cfg, k, g), n)
 
     def planning(self, kind: str, model: HumanModel, n: int, tag: object = 0) -> Dataset:
         """The robot plans with `model` from training starts (on_policy, idealized, unmodified)."""

@@ -69,7 +69,8 @@ class Dataset:
         if n < horizon:
             return np.zeros(0, dtype=np.int64)
         idx = np.arange(n - horizon + 1)
-        ok = (self.episode[idx + horizon - 1] == self.episode[idx]) & (self.t[idx + horizon - 1] - self.t[idx] == horizon - 1)
+        last = idx + horizon - 1
+        ok = (self.episode[last] == self.episode[idx]) & (self.t[last] - self.t[idx] == horizon - 1)
         return idx[ok]
 
     def window(self, starts: np.ndarray, horizon: int, field: str) -> np.ndarray:
