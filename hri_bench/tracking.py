@@ -112,6 +112,17 @@ class TrialLogger:
         """A directory's files (e.g. a trained model) under artifact path `path`."""
         self.client.log_artifacts(self.run_id, str(directory), path)
 
+    def npz(self, arrays: Mapping[str, Any], name: str) -> None:
+        """Numpy arrays (None values skipped) as one compressed .npz artifact."""
+        import tempfile
+
+        import numpy as np
+
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, name)
+            np.savez_compressed(path, **{k: v for k, v in arrays.items() if v is not None})
+            self.client.log_artifact(self.run_id, path)
+
     def dict(self, data: Mapping, name: str) -> None:
         self.client.log_dict(self.run_id, dict(data), name)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import time
@@ -110,6 +111,7 @@ def log_result(log: tracking.TrialLogger, cfg: Mapping, scenario: Scenario, resu
         log.artifacts(result.model_dir, "model")
     table = {k: v.astype(float).tolist() for k, v in m.items()}
     log.dict(table, "episodes.json")
+    log.npz(dataclasses.asdict(result.episodes), "trajectories.npz")
     n_plot = int(cfg["tracking"].get("plot_episodes", 6))
     if n_plot > 0:
         fig = plot_episodes(scenario, result.episodes, spread(len(m["reward"]), n_plot), title=run_name(cfg))

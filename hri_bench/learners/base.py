@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import json
 from abc import ABC, abstractmethod
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from hri_bench.cache import ArtifactCache
 from hri_bench.data.collect import Collector
+from hri_bench.data.dataset import SCHEMA_VERSION, Dataset
 from hri_bench.humans.base import HumanSimulator
 from hri_bench.planning.nested import NestedPlanner
 from hri_bench.robots import Robot
@@ -47,6 +48,18 @@ class TrialSetup:
     @property
     def collector(self) -> Collector:
         return Collector(self.scenario, self.human, self.planner, self.cfg["data"], self.seed, self.progress)
+
+    def dataset(self, name: str, n: int, build: Callable[[], Dataset], **depends: Any) -> Dataset:
+        """A dataset from the cache, or `build()` saved there: keyed by world, human, data config, name, n, seed.
+
+        Pass what else determines the data in `depends` (e.g. planner=cfg["planner"] for planning collectors).
+        Not the learner: isolation data is shared by every learner that pre-trains on it.
+        """
+        c = self.cfg
+        spec = {"schema": SCHEMA_VERSION, "scenario": c["scenario"], "human": c["human"], "data": c["data"],
+                "name": name, "n": int(n), "seed": self.seed, **depends}
+        path = self.cache.get_or_build("data", spec, lambda out: build().save(out / "data.npz"))
+        return Dataset.load(path / "data.npz")
 
     def base_spec(self) -> dict[str, Any]:
         """The config that determines any trained artifact of this trial (not tracking or test settings)."""
