@@ -42,7 +42,11 @@ def trial_hash(cfg: Mapping) -> str:
 
 
 def run_name(cfg: Mapping) -> str:
-    return f"{cfg['learner']['name']} | {cfg['human']['name']} | n={cfg['n_samples']} | seed={cfg['seed']}"
+    """Readable run name: learner | human (| trained on another human) | n | seed."""
+    human = cfg["human"]["name"]
+    if cfg.get("train_human"):
+        human = f"{human} (trained on {cfg['train_human']['name']})"
+    return f"{cfg['learner']['name']} | {human} | n={cfg['n_samples']} | seed={cfg['seed']}"
 
 
 def planner_config(cfg: Mapping) -> PlannerConfig:
@@ -62,11 +66,15 @@ def build_setup(cfg: Mapping) -> TrialSetup:
     scenario = Scenario.from_config(cfg["scenario"])
     pcfg = planner_config(cfg["planner"])
     planner = NestedPlanner(scenario, pcfg)
-    human = HUMANS.get(cfg["human"]["name"])(scenario, cfg["human"], inner_tol=pcfg.inner_tol,
-                                             inner_max_iter=pcfg.inner_max_iter)
+
+    def make_human(hcfg: Mapping):
+        return HUMANS.get(hcfg["name"])(scenario, hcfg, inner_tol=pcfg.inner_tol, inner_max_iter=pcfg.inner_max_iter)
+
+    human = make_human(cfg["human"])
+    train_human = make_human(cfg["train_human"]) if cfg.get("train_human") else None
     cache = ArtifactCache(cfg.get("cache_dir"))
     return TrialSetup(scenario, planner, human, int(cfg["n_samples"]), int(cfg["seed"]), cfg=cfg, cache=cache,
-                      progress=bool(cfg.get("progress")))
+                      progress=bool(cfg.get("progress")), train_human=train_human)
 
 
 def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None, setup: TrialSetup | None = None) -> TrialResult:

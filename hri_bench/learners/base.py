@@ -32,8 +32,10 @@ MODEL_SCHEMA = 1  # bump when a learner's saved format changes: old cache entrie
 class TrialSetup:
     """What a learner may use: the task, the planner, the ground-truth human (for data), budget and seed.
 
-    `cfg` is the full resolved trial config (learners take their cache specs from it); `collector`
-    gathers data from `human`.
+    `cfg` is the full resolved trial config (learners take their cache specs from it). `human` is the
+    ground truth the robot is tested against; `train_human` (config key of the same name; default: the
+    same human) is the one whose data the learner trains on, so a transfer trial tests a model trained
+    against another human without retraining. `collector` gathers data from `train_human`.
     """
 
     scenario: Scenario
@@ -44,10 +46,20 @@ class TrialSetup:
     cfg: Mapping[str, Any] = field(default_factory=dict)
     cache: ArtifactCache = field(default_factory=lambda: ArtifactCache(None))
     progress: bool = False
+    train_human: HumanSimulator | None = None
+
+    @property
+    def data_human(self) -> HumanSimulator:
+        """The human the learner's data comes from (the tested human unless `train_human` is set)."""
+        return self.train_human if self.train_human is not None else self.human
+
+    @property
+    def data_human_cfg(self) -> Mapping[str, Any]:
+        return self.cfg.get("train_human") or self.cfg["human"]
 
     @property
     def collector(self) -> Collector:
-        return Collector(self.scenario, self.human, self.planner, self.cfg["data"], self.seed, self.progress)
+        return Collector(self.scenario, self.data_human, self.planner, self.cfg["data"], self.seed, self.progress)
 
     def dataset(self, name: str, n: int, build: Callable[[], Dataset], **depends: Any) -> Dataset:
         """A dataset from the cache, or `build()` saved there: keyed by world, human, data config, name, n, seed.
@@ -56,7 +68,7 @@ class TrialSetup:
         Not the learner: isolation data is shared by every learner that pre-trains on it.
         """
         c = self.cfg
-        spec = {"schema": SCHEMA_VERSION, "scenario": c["scenario"], "human": c["human"], "data": c["data"],
+        spec = {"schema": SCHEMA_VERSION, "scenario": c["scenario"], "human": self.data_human_cfg, "data": c["data"],
                 "name": name, "n": int(n), "seed": self.seed, **depends}
         path = self.cache.get_or_build("data", spec, lambda out: build().save(out / "data.npz"))
         return Dataset.load(path / "data.npz")
@@ -64,7 +76,7 @@ class TrialSetup:
     def base_spec(self) -> dict[str, Any]:
         """The config that determines any trained artifact of this trial (not tracking or test settings)."""
         c = self.cfg
-        return {"schema": MODEL_SCHEMA, "scenario": c["scenario"], "human": c["human"], "planner": c["planner"],
+        return {"schema": MODEL_SCHEMA, "scenario": c["scenario"], "human": self.data_human_cfg, "planner": c["planner"],
                 "data": c["data"], "learner": c["learner"], "n_samples": self.n_samples, "seed": self.seed}
 
 
