@@ -108,6 +108,9 @@ class Dataset:
         missing = [f.name for f in fields(Dataset) if f.name not in data]
         if missing:
             raise DatasetError(f"{p}: dataset lacks array(s) {missing}")
+        extra = sorted(set(data) - {f.name for f in fields(Dataset)} - {"schema_version"})
+        if extra:
+            raise DatasetError(f"{p}: dataset has unexpected array(s) {extra} for schema version {SCHEMA_VERSION}")
         n = len(data["t"])
         for name, width in {**_WIDTHS, "trucks": (*data["trucks"].shape[1:2], 3)}.items():
             a = data[name]
