@@ -73,8 +73,10 @@ def build_setup(cfg: Mapping) -> TrialSetup:
     human = make_human(cfg["human"])
     train_human = make_human(cfg["train_human"]) if cfg.get("train_human") else None
     cache = ArtifactCache(cfg.get("cache_dir"))
-    return TrialSetup(scenario, planner, human, int(cfg["n_samples"]), int(cfg["seed"]), cfg=cfg, cache=cache,
-                      progress=bool(cfg.get("progress")), train_human=train_human)
+    setup = TrialSetup(scenario, planner, human, int(cfg["n_samples"]), int(cfg["seed"]), cfg=cfg, cache=cache,
+                       progress=bool(cfg.get("progress")), train_human=train_human)
+    setup.learner = LEARNERS.get(cfg["learner"]["name"])(cfg["learner"], setup)  # its config errors surface here too
+    return setup
 
 
 def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None, setup: TrialSetup | None = None) -> TrialResult:
@@ -82,7 +84,7 @@ def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None, setup: Tria
     t0 = time.perf_counter()
     torch.set_num_threads(int(cfg["torch_threads"]))
     setup = setup or build_setup(cfg)
-    learner = LEARNERS.get(cfg["learner"]["name"])(cfg["learner"], setup)
+    learner = setup.learner or LEARNERS.get(cfg["learner"]["name"])(cfg["learner"], setup)
     torch.manual_seed(setup.seed)
     np.random.seed(setup.seed)
     robot = learner.fit()

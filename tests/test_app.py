@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from hydra import compose, initialize_config_dir
 
+from hri_bench.registry import HUMANS, LEARNERS
 from hri_bench.trial import run_trial
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -33,8 +34,12 @@ def composed(*overrides: str) -> dict:
 
 def test_help_lists_the_config_groups(tmp_path):
     out = cli("--help", cwd=tmp_path).stdout
-    for group in ("human: default", "learner: constant_velocity, oracle", "planner: nested", "scenario:"):
-        assert group in out
+    lines = {line.split(":")[0].strip(): line for line in out.splitlines() if ":" in line}
+    for name in LEARNERS.names():
+        assert name in lines["learner"]
+    for name in HUMANS.names():
+        assert name in lines["human"]
+    assert "nested" in lines["planner"] and "merge" in lines["scenario"]
 
 
 def test_cfg_job_prints_the_composed_config(tmp_path):

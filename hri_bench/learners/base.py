@@ -47,6 +47,7 @@ class TrialSetup:
     cache: ArtifactCache = field(default_factory=lambda: ArtifactCache(None))
     progress: bool = False
     train_human: HumanSimulator | None = None
+    learner: Learner | None = None  # built (and its config checked) by trial.build_setup
 
     @property
     def data_human(self) -> HumanSimulator:
