@@ -34,7 +34,8 @@ def composed(*overrides: str) -> dict:
 
 def test_help_lists_the_config_groups(tmp_path):
     out = cli("--help", cwd=tmp_path).stdout
-    lines = {line.split(":")[0].strip(): line for line in out.splitlines() if ":" in line}
+    groups = out.split("== Config ==")[0]
+    lines = {line.split(":")[0].strip(): line for line in groups.splitlines() if ":" in line}
     for name in LEARNERS.names():
         assert name in lines["learner"]
     for name in HUMANS.names():
