@@ -1,0 +1,40 @@
+"""mb_n: like mb_i, but the mixed-in data come from the robot planning with the *unmodified* (default) human's
+model while the trial's (possibly modified) human answers (the paper's simmods "MB-N")."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from hri_bench.blackbox.iterative import IterativeLearner
+from hri_bench.data.dataset import Dataset
+from hri_bench.learners.base import TrialSetup
+from hri_bench.planning.human_model import HumanModel
+from hri_bench.registry import HUMANS, register_learner
+
+
+@register_learner("mb_n")
+class MbN(IterativeLearner):
+    """The unmodified human is `learner.unmodified` (the default human's config, composed in by Hydra)."""
+
+    extra_source = "unmodified"
+
+    def __init__(self, cfg: Mapping, setup: TrialSetup) -> None:
+        super().__init__(cfg, setup)
+        self._unmodified: HumanModel | None = None
+
+    def unmodified_model(self) -> HumanModel:
+        """The unmodified human's own model (built once, on first use)."""
+        if self._unmodified is None:
+            s, ucfg = self.setup, self.cfg["unmodified"]
+            p = s.planner.cfg
+            human = HUMANS.get(ucfg["name"])(s.scenario, ucfg, inner_tol=p.inner_tol, inner_max_iter=p.inner_max_iter)
+            model = human.true_model()
+            if model is None:
+                raise ValueError(f"learner.unmodified: human {ucfg['name']!r} has no model to plan with")
+            self._unmodified = model
+        return self._unmodified
+
+    def extra(self, k: int, n: int) -> Dataset:
+        s = self.setup
+        return s.dataset("unmodified", n, lambda: s.collector.unmodified(self.unmodified_model(), n, tag=k),
+                         planner=s.cfg["planner"], unmodified=self.cfg["unmodified"], tag=k)
