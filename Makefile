@@ -4,11 +4,13 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 PORT    ?= 5000
-# The demo: a small oracle-vs-baseline sweep (2 trials, 8 test episodes each) in parallel; ~6-7 min on 2 cores.
-# (Neither learner uses data and the test episodes are fixed, so a second seed would repeat the numbers.)
-DEMO    ?= learner=oracle,constant_velocity n_test_episodes=8
+# Figures (analysis/): each figure's sweep (sweeps/) at SCALE, the ones the store lacks, then the six
+# figures into figures/ (PNG + PDF), each also logged to its sweep's MLflow parent run.
+SCALE     ?= smoke
+# Extra Hydra overrides for every sweep, e.g. OVERRIDES="hydra.launcher.n_jobs=8" or "learner=oracle".
+OVERRIDES ?=
 
-.PHONY: install demo test bench lint ui clean
+.PHONY: install demo figures test bench lint ui clean
 
 install: $(STAMP)
 
@@ -20,9 +22,13 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q -e '.[dev]'
 	touch $(STAMP)
 
+# The demo: the smoke s0 sweep (ToM and the black-box learners, 0 and 200 samples) and its figure.
 demo: install
-	$(BIN)/python -m hri_bench -m $(DEMO)
-	@echo "Runs are in $(CURDIR)/mlflow.db: 'make ui' to browse them."
+	$(BIN)/python -m analysis --scale smoke --figures s0 -- $(OVERRIDES)
+	@echo "Figure in $(CURDIR)/figures/s0.png; runs in $(CURDIR)/mlflow.db: 'make ui' to browse them."
+
+figures: install
+	$(BIN)/python -m analysis --scale $(SCALE) -- $(OVERRIDES)
 
 test: install
 	$(BIN)/python -m pytest -q

@@ -5,14 +5,16 @@ defaults:
   - learner: oracle
   - planner: nested
   - data: default
-  - override hydra/launcher: joblib   # -m runs trials in parallel: joblib's n_jobs=-1, one worker per core
+  - override hydra/launcher: local    # -m runs trials in parallel: joblib, one worker per core (conf/hydra/launcher/)
   - _self_
 
 n_samples: 0             # executed interaction time steps of data the learner may use (the shared x-axis)
 seed: 0
 n_test_episodes: 50      # fixed test episodes (the harder subset), identical for every trial
 torch_threads: 1         # torch.set_num_threads, first thing in every job
-progress: false          # tqdm bars over collection, training and episode steps
+progress: false          # tqdm bars over collection, training and episode steps (single runs; sweeps print joblib's lines)
+resume: true             # in a -m sweep, skip a trial whose hash (hri_bench/resume.py) matches a FINISHED run
+train_human: null        # transfer: the human config the model was trained against (null: the trial's `human`)
 cache_dir: .hri_cache    # datasets and trained models by config hash (relative to the launch dir); null: off
 tracking:
   uri: null              # null: sqlite:///<launch dir>/mlflow.db (or $MLFLOW_TRACKING_URI)
@@ -20,6 +22,15 @@ tracking:
   plot_episodes: 6       # test episodes drawn in the trajectory plot artifact
 
 hydra:
+  searchpath:              # sweeps/ (one multirun config per figure): `-m +sweep=s0 [scale=paper]`
+    - file://${oc.env:HRI_BENCH_SWEEPS,sweeps}   # __main__ sets the variable to <repo>/sweeps
+  help:
+    footer: |-
+      Figure sweeps (sweeps/README.md): python -m hri_bench -m +sweep=NAME [scale=smoke|paper]
+        NAME: s0, s0_ppo, s0_unbounded, simmods, aggressive, transfer;  all figures: python -m analysis
+
+      Powered by Hydra (https://hydra.cc)
+      Use --hydra-help to view Hydra specific help
   callbacks:
     mlflow_sweep:
       _target_: hri_bench.callbacks.MlflowSweepCallback
@@ -28,3 +39,6 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   job:
     chdir: false
+    config:
+      override_dirname:
+        exclude_keys: [tracking.uri, tracking.experiment]   # paths and names, not trial settings

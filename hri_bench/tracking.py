@@ -12,14 +12,19 @@ import os
 import time
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
+os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")  # analysis downloads many small artifacts
 
 import mlflow  # noqa: E402
-from mlflow.entities import Metric, Param, RunTag  # noqa: E402
+from mlflow.entities import Metric, Param, Run, RunTag  # noqa: E402
 from mlflow.tracking import MlflowClient  # noqa: E402
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 PARENT_ENV = "HRI_BENCH_PARENT_RUN"
 
@@ -58,11 +63,12 @@ def flatten(cfg: Mapping[str, Any], prefix: str = "") -> dict[str, str]:
     return out
 
 
-def start_parent(uri: str, experiment: str, name: str, params: Mapping[str, str]) -> str:
-    """Start (and leave open) the parent run of a sweep; returns its id."""
+def start_parent(uri: str, experiment: str, name: str, params: Mapping[str, str],
+                 tags: Mapping[str, str] | None = None) -> str:
+    """Start (and leave open) the parent run of a sweep (tagged hri_bench.kind=sweep, plus `tags`); returns its id."""
     exp_id = ensure_experiment(uri, experiment)
     client = MlflowClient(uri)
-    run = client.create_run(exp_id, run_name=name, tags={"hri_bench.kind": "sweep"})
+    run = client.create_run(exp_id, run_name=name, tags={"hri_bench.kind": "sweep", **(tags or {})})
     _log_params(client, run.info.run_id, params)
     return run.info.run_id
 
@@ -148,3 +154,115 @@ def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str]) -> 
         client.set_terminated(run.info.run_id, status="FAILED")
         raise
     client.set_terminated(run.info.run_id, status="FINISHED")
+
+
+# --- Sweeps: resume, membership, failure reports (hri_bench/__main__.py, hri_bench/callbacks.py) ---------------
+
+TRIAL_TAG = "trial."  # parent-run tag `trial.<hash>` = id of the run that holds that trial's result
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """What sweeps and reports need of one run."""
+
+    run_id: str
+    name: str
+    status: str
+    tags: dict[str, str]
+    metrics: dict[str, float]
+    params: dict[str, str]
+
+
+def _info(run: Run) -> RunInfo:
+    return RunInfo(run.info.run_id, run.info.run_name or "", run.info.status, dict(run.data.tags),
+                   dict(run.data.metrics), dict(run.data.params))
+
+
+def _search(uri: str, experiment: str, filter_string: str, max_results: int = 1) -> list[RunInfo]:
+    client = MlflowClient(uri)
+    exp = client.get_experiment_by_name(experiment)
+    if exp is None:
+        return []
+    runs = client.search_runs([exp.experiment_id], filter_string, max_results=max_results,
+                              order_by=["attributes.start_time DESC"])
+    return [_info(r) for r in runs]
+
+
+def find_finished(uri: str, experiment: str, trial_hash: str) -> RunInfo | None:
+    """The latest FINISHED run of the experiment tagged with this trial hash (a resumed sweep skips it)."""
+    found = _search(uri, experiment, f"tags.trial_hash = '{trial_hash}' and attributes.status = 'FINISHED'")
+    return found[0] if found else None
+
+
+def note_trial(uri: str, trial_hash: str, run_id: str) -> None:
+    """Record on the sweep's parent run (if any) which run holds this trial: run here, or skipped as finished."""
+    parent = os.environ.get(PARENT_ENV)
+    if parent:
+        MlflowClient(uri).set_tag(parent, TRIAL_TAG + trial_hash, run_id)
+
+
+def get_run(uri: str, run_id: str) -> RunInfo:
+    """One run's status, tags, metrics and params."""
+    return _info(MlflowClient(uri).get_run(run_id))
+
+
+def children(uri: str, parent_id: str) -> list[RunInfo]:
+    """Runs started under this parent run (the trials a sweep ran, not the ones it skipped)."""
+    client = MlflowClient(uri)
+    exp_id = client.get_run(parent_id).info.experiment_id
+    runs, token = [], None
+    while True:
+        page = client.search_runs([exp_id], f"tags.`mlflow.parentRunId` = '{parent_id}'", max_results=1000,
+                                  page_token=token)
+        runs += [_info(r) for r in page]
+        token = page.token
+        if not token:
+            return runs
+
+
+def sweep_members(parent: RunInfo) -> dict[str, str]:
+    """trial hash -> run id of every trial of a sweep (its parent run's `trial.<hash>` tags)."""
+    return {k[len(TRIAL_TAG):]: v for k, v in parent.tags.items() if k.startswith(TRIAL_TAG)}
+
+
+def latest_sweep(uri: str, experiment: str, sweep: str, scale: str | None) -> RunInfo | None:
+    """The most recently started parent run of the named sweep at this scale."""
+    where = f"tags.`hri_bench.kind` = 'sweep' and tags.sweep = '{sweep}'"
+    if scale is not None:
+        where += f" and tags.scale = '{scale}'"
+    found = _search(uri, experiment, where)
+    return found[0] if found else None
+
+
+def runs_frame(uri: str, run_ids: list[str]) -> pd.DataFrame:
+    """mlflow.search_runs' DataFrame (columns run_id, status, start_time, params.*, metrics.*, tags.*) of these runs."""
+    import pandas as pd
+
+    client = MlflowClient(uri)
+    frames = []
+    by_exp: dict[str, list[str]] = {}
+    for run_id in run_ids:
+        by_exp.setdefault(client.get_run(run_id).info.experiment_id, []).append(run_id)
+    mlflow.set_tracking_uri(uri)
+    for exp_id, ids in by_exp.items():
+        for i in range(0, len(ids), 100):
+            quoted = ", ".join(f"'{r}'" for r in ids[i:i + 100])
+            frames.append(mlflow.search_runs([exp_id], f"attributes.run_id IN ({quoted})", output_format="pandas"))
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def download_artifact(uri: str, run_id: str, path: str, dst: str | os.PathLike) -> Path:
+    """Copy one artifact of a run into directory `dst`; returns the local path."""
+    return Path(MlflowClient(uri).download_artifacts(run_id, path, str(dst)))
+
+
+def log_files(uri: str, run_id: str, files: list[Path], artifact_path: str) -> None:
+    """Attach files (e.g. figures) to an existing run, finished or not, under `artifact_path`."""
+    client = MlflowClient(uri)
+    for f in files:
+        client.log_artifact(run_id, str(f), artifact_path)
+
+
+def log_text_to(uri: str, run_id: str, text: str, name: str) -> None:
+    """A text artifact (e.g. a sweep's composed config) on an existing run."""
+    MlflowClient(uri).log_text(run_id, text, name)

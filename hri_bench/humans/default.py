@@ -1,4 +1,9 @@
-"""The ToM-exact human: best response over T steps to the robot's full plan, replanned every step."""
+"""The ToM-exact human: best response over T steps to the robot's full plan, replanned every step.
+
+Modified humans that only change *what the human cares about* (nonisotropic, bounded_controls,
+blindspot_protective, aggressive, obstructed_view) subclass `DefaultHuman` and override `make_reward`;
+they stay optimisers of the robot's plan, so their true model is their own best response.
+"""
 
 from __future__ import annotations
 
@@ -34,20 +39,23 @@ class DefaultHuman(HumanSimulator):
     """Exactly the ToM assumption: u_H = argmax R_H(u_H, u_R; theta), with access to the robot's plan."""
 
     def __init__(self, scenario: Scenario, cfg: Mapping, inner_tol: float = 1e-8, inner_max_iter: int = 50) -> None:
-        self.scenario = scenario
+        self.scenario, self.cfg = scenario, cfg
         self.horizon = int(cfg["horizon"])
         if self.horizon < 1:
             raise ValueError(f"human.horizon must be >= 1, got {self.horizon}")
-        self.reward = human_reward(scenario, cfg["weights"], cfg.get("features") or {})
+        self.inner_tol, self.inner_max_iter = inner_tol, inner_max_iter
+        self.reward = self.make_reward(scenario, cfg)
         self.best_response = BestResponse(self.reward, self.horizon, tol=inner_tol, max_iter=inner_max_iter)
         self.solves = 0
         self.unconverged = 0
 
+    def make_reward(self, scenario: Scenario, cfg: Mapping) -> LinearReward:
+        """This human's reward (modified humans override it)."""
+        return human_reward(scenario, cfg["weights"], cfg.get("features") or {})
+
     def act(self, sit: Situation, u_R: torch.Tensor, warm_H: torch.Tensor) -> torch.Tensor:
         u_H = self.best_response.solve(sit, u_R.detach(), warm_H)[0]
-        converged = self.best_response.last_converged
-        self.solves += int(converged.numel())
-        self.unconverged += int((~converged).sum())
+        self.count(self.best_response.last_converged)
         return u_H
 
     def true_model(self) -> HumanModel:

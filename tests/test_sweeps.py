@@ -1,0 +1,209 @@
+"""Figure sweeps: composition at both scales, trial hashes, resume after a kill, failure isolation, submitit."""
+
+from __future__ import annotations
+
+import functools
+import os
+import re
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+from hri_bench.resume import trial_hash
+
+ROOT = Path(__file__).resolve().parents[1]
+SWEEPS = sorted(p.stem for p in (ROOT / "sweeps" / "sweep").glob("*.yaml"))
+# Trials of a few milliseconds of work each: the cost is process start-up, not planning.
+FAST = ["learner=constant_velocity", "n_samples=0", "n_test_episodes=1", "scenario.episode_steps=5",
+        "tracking.plot_episodes=0", "cache_dir=null"]
+
+
+@pytest.fixture(autouse=True)
+def _sweeps_on_search_path(monkeypatch):
+    monkeypatch.setenv("HRI_BENCH_SWEEPS", str(ROOT / "sweeps"))  # what python -m hri_bench sets
+
+
+def composed(*overrides: str, hydra: bool = False) -> dict:
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("config", overrides=list(overrides), return_hydra_config=hydra)
+        return OmegaConf.to_container(cfg, resolve=True) if not hydra else cfg
+
+
+@functools.cache
+def swept(name: str, scale: str, *overrides: str) -> tuple[dict[str, str], dict]:
+    """A sweep file's sweeper params at a scale, resolved (what Hydra's BasicSweeper expands), and its config."""
+    cfg = composed(f"+sweep={name}", f"scale={scale}", *overrides, hydra=True)
+    params = OmegaConf.to_container(cfg.hydra.sweeper.params, resolve=True)
+    body = OmegaConf.to_container(OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"]), resolve=True)
+    return {k: str(v) for k, v in params.items()}, body
+
+
+def cli(*args: str, cwd: Path, timeout: float = 600) -> subprocess.CompletedProcess:
+    """`python -m hri_bench ARGS` in `cwd` (its store: cwd/mlflow.db), to the end."""
+    return subprocess.run([sys.executable, "-m", "hri_bench", *args], cwd=cwd, env=_env(), capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def cli_background(*args: str, cwd: Path) -> subprocess.Popen:
+    """The same, started in its own process group (so that the launcher and its workers can be killed);
+    its output goes to cwd/background.log."""
+    with open(cwd / "background.log", "w") as log:
+        return subprocess.Popen([sys.executable, "-m", "hri_bench", *args], cwd=cwd, env=_env(),
+                                start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
+
+
+def _env() -> dict[str, str]:
+    env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true"}
+    env.pop("MLFLOW_TRACKING_URI", None)
+    return env
+
+
+def trials(db: Path) -> list[tuple[str, str, str, str | None]]:
+    """(run id, status, trial hash, parent run id) of every trial run in the store."""
+    if not db.exists():
+        return []
+    with sqlite3.connect(db) as c:
+        return c.execute(
+            "SELECT r.run_uuid, r.status, h.value, p.value FROM runs r JOIN tags h ON h.run_uuid = r.run_uuid "
+            "AND h.key = 'trial_hash' LEFT JOIN tags p ON p.run_uuid = r.run_uuid AND p.key = 'mlflow.parentRunId'"
+        ).fetchall()
+
+
+def trials_so_far(db: Path) -> list[tuple[str, str, str, str | None]]:
+    """trials(), while the sweep may still be creating the database's tables."""
+    try:
+        return trials(db)
+    except sqlite3.OperationalError:
+        return []
+
+
+def members(db: Path, parent: str) -> dict[str, str]:
+    """trial hash -> run id recorded on a sweep's parent run."""
+    with sqlite3.connect(db) as c:
+        rows = c.execute("SELECT key, value FROM tags WHERE run_uuid = ? AND key LIKE 'trial.%'", (parent,))
+        return {k[len("trial."):]: v for k, v in rows}
+
+
+def parents(db: Path) -> list[tuple[str, str]]:
+    with sqlite3.connect(db) as c:
+        return c.execute("SELECT r.run_uuid, r.status FROM runs r JOIN tags t ON t.run_uuid = r.run_uuid "
+                         "AND t.key = 'hri_bench.kind' ORDER BY r.start_time").fetchall()
+
+
+# --- composition --------------------------------------------------------------------------------------------
+
+def test_there_is_a_sweep_per_figure():
+    assert SWEEPS == ["aggressive", "s0", "s0_ppo", "s0_unbounded", "simmods", "transfer"]
+
+
+@pytest.mark.parametrize("scale", ["smoke", "paper"])
+@pytest.mark.parametrize("name", SWEEPS)
+def test_every_sweep_composes_and_names_existing_configs(name, scale):
+    params, cfg = swept(name, scale)
+    for group in ("learner", "human", "scenario"):
+        for option in params.get(group, "").split(","):
+            if option:
+                assert (ROOT / "conf" / group / f"{option}.yaml").exists(), f"{name}: {group}={option}"
+    assert cfg["scale"] == scale and cfg["n_test_episodes"] == (50 if scale == "paper" else 3)
+
+
+def test_paper_scale_is_the_papers_design():
+    (s0, paper), (ppo, _) = swept("s0", "paper"), swept("s0_ppo", "paper")
+    assert s0["learner"] == "tom,mb_off,mb_on,mb_i" and s0["seed"] == "range(5)"
+    assert s0["n_samples"].split(",")[0] == "0" and int(s0["n_samples"].split(",")[-1]) >= 1000
+    assert ppo["seed"] == "range(4)" and min(map(int, ppo["n_samples"].split(","))) >= 10 * 1000
+    assert paper["planner"]["starts"] == composed()["planner"]["starts"]  # the smoke scale's shortcut is gone
+    assert len(swept("simmods", "paper")[0]["human"].split(",")) == 7
+
+
+def test_command_line_values_override_the_sweep_file():
+    cfg = composed("+sweep=s0", "n_test_episodes=1", "learner=oracle")
+    assert cfg["n_test_episodes"] == 1 and cfg["learner"]["name"] == "oracle"
+
+
+def test_transfer_trains_against_the_default_human_and_shares_s0s_trials():
+    transfer = composed("+sweep=transfer", "human=myopic", "learner=tom", "n_samples=200")
+    assert transfer["train_human"] == composed()["human"] and transfer["human"]["name"] == "myopic"
+    assert composed()["train_human"] is None
+    # Evaluated on the default human, a transfer trial is the s0 trial: a resumed sweep reuses it.
+    same = [f"+sweep={s}" for s in ("transfer", "s0")]
+    a, b = (composed(s, "human=default", "learner=tom", "n_samples=200") for s in same)
+    assert trial_hash(a) == trial_hash(b)
+    assert trial_hash(a) != trial_hash(transfer)
+
+
+def test_trial_hash_ignores_what_changes_no_result():
+    base = composed("learner=oracle")
+    moved = composed("learner=oracle", "tracking.uri=sqlite:////tmp/elsewhere.db", "progress=true",
+                     "cache_dir=null", "torch_threads=2", "resume=false")
+    assert trial_hash(base) == trial_hash(moved)
+    assert trial_hash(base) != trial_hash(composed("learner=oracle", "seed=1"))
+    assert trial_hash(base) != trial_hash(composed("learner=oracle", "n_test_episodes=49"))
+
+
+# --- running sweeps -----------------------------------------------------------------------------------------
+
+def test_a_killed_sweep_resumes_without_rerunning_finished_trials(tmp_path):
+    db = tmp_path / "mlflow.db"
+    args = ["-m", *FAST, "seed=range(4)", "hydra.launcher.n_jobs=1"]  # one at a time: a kill always lands mid-sweep
+    proc = cli_background(*args, cwd=tmp_path)
+    deadline = time.monotonic() + 400
+    while not any(status == "FINISHED" for _, status, _, _ in trials_so_far(db)):
+        assert proc.poll() is None and time.monotonic() < deadline, (tmp_path / "background.log").read_text()[-3000:]
+        time.sleep(0.1)
+    os.killpg(proc.pid, signal.SIGKILL)  # the launcher (and any joblib workers), mid-sweep
+    proc.wait()
+    first = trials(db)
+    done = {h: run for run, status, h, _ in first if status == "FINISHED"}
+    assert 1 <= len(done) < 4, f"the kill came too late to test anything: {len(done)} finished"
+
+    res = cli(*args, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    (parent, status) = parents(db)[-1]
+    assert status == "FINISHED"
+    trial_of = members(db, parent)
+    assert len(trial_of) == 4  # all four trials, run now or earlier
+    assert all(trial_of[h] == run for h, run in done.items())  # finished ones were skipped, not re-run
+    finished = [h for _, status, h, _ in trials(db) if status == "FINISHED"]
+    assert sorted(finished) == sorted(trial_of)  # exactly one FINISHED run per trial, none missing
+    rerun = [run for run, _, _, p in trials(db) if p == parent]
+    assert len(rerun) == 4 - len(done)
+    assert f"{4 - len(done)} trials finished, {len(done)} skipped" in res.stderr
+
+
+def test_failing_trials_are_reported_and_do_not_stop_the_others(tmp_path):
+    # Two ways a trial fails at run time: a weight that passes validation (finite) but overflows the human's
+    # reward, so that its best response diverges; and a bad value, which in a sweep fails only its own trial.
+    res = cli("-m", *FAST, "human.weights.progress=35,1e+300", "n_test_episodes=1,0", "hydra.launcher.n_jobs=1",
+              cwd=tmp_path)  # one worker keeps the test cheap; test_app's sweep test covers parallel workers
+    assert res.returncode != 0
+    db = tmp_path / "mlflow.db"
+    assert sorted(s for _, s, _, _ in trials(db)) == ["FAILED", "FAILED", "FAILED", "FINISHED"]
+    lines = [ln for ln in res.stderr.splitlines() if ln.startswith("hri_bench: trial failed:")]
+    assert len(lines) == 3 and all("constant_velocity | default | n=0 | seed=0 [" in ln for ln in lines)
+    named = {frozenset(ln.split("[", 1)[1].split("]", 1)[0].split()): ln.split("]: ", 1)[1] for ln in lines}
+    [diverged] = [e for o, e in named.items() if {"human.weights.progress=1e+300", "n_test_episodes=1"} <= o]
+    assert diverged.startswith("PlannerDivergedError: best response diverged")
+    bad = [e for o, e in named.items() if "n_test_episodes=0" in o]
+    assert len(bad) == 2 and all("n_test_episodes must be an integer >= 1, got 0" in e for e in bad)
+    assert "1 trials finished, 0 skipped (already finished), 3 failed" in res.stderr
+    assert re.search(r"Done\s+4 out of\s+4", res.stderr)  # joblib's progress lines
+    assert parents(db)[-1][1] == "FAILED"
+
+
+@pytest.mark.slow
+def test_submitit_local_launcher_runs_a_sweep(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_submitit_launcher", reason="pip install 'hri_bench[slurm]'")
+    res = cli("-m", "hydra/launcher=submitit_local", *FAST, "seed=0,1", cwd=tmp_path, timeout=900)
+    assert res.returncode == 0, res.stderr[-3000:]
+    db = tmp_path / "mlflow.db"
+    [(parent, status)] = parents(db)
+    assert status == "FINISHED"
+    assert sorted((s, p) for _, s, _, p in trials(db)) == [("FINISHED", parent)] * 2
