@@ -46,7 +46,9 @@ def run_name(cfg: Mapping) -> str:
     human = cfg["human"]["name"]
     if cfg.get("train_human"):
         human = f"{human} (trained on {cfg['train_human']['name']})"
-    return f"{cfg['learner']['name']} | {human} | n={cfg['n_samples']} | seed={cfg['seed']}"
+    name = f"{cfg['learner']['name']} | {human} | n={cfg['n_samples']} | seed={cfg['seed']}"
+    scenario = cfg["scenario"]["name"]
+    return name if scenario == "merge" else f"{name} | {scenario}"
 
 
 def planner_config(cfg: Mapping) -> PlannerConfig:

@@ -127,10 +127,9 @@ class TrainedLearner(Learner):
         """The robot that acts with the artifact saved in `path`."""
 
     def fit(self) -> Robot:
-        cache = self.setup.cache
-        hits = cache.hits
-        self.dir = cache.get_or_build(self.kind, self.spec(), self.train)
-        self.from_cache = cache.hits > hits
+        cache, spec = self.setup.cache, self.spec()
+        self.from_cache = cache.entry(self.kind, spec) is not None  # the model itself (datasets hit the cache too)
+        self.dir = cache.get_or_build(self.kind, spec, self.train)
         return self.load(self.dir)
 
     def _json(self, name: str) -> dict:
