@@ -35,6 +35,10 @@ test: install
 
 bench: install
 	$(BIN)/python benchmarks/bench_planner.py
+	$(BIN)/python benchmarks/bench_env.py
+	$(BIN)/python benchmarks/bench_irl.py
+	$(BIN)/python benchmarks/irl_recovery.py
+	$(BIN)/python benchmarks/bench_blackbox.py --cache $(CURDIR)/.hri_cache --out benchmarks/results/blackbox.json
 	$(BIN)/python -m pytest -q -m slow -s
 
 lint: install
