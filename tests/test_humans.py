@@ -181,6 +181,19 @@ def test_obstructed_view_ignores_a_robot_outside_the_cone_and_reacts_to_it_insid
     assert (plan(obstructed, ahead) - plan(default, ahead)).abs().max() < 0.02  # ... like the default human sees it
 
 
+def test_obstructed_view_cannot_hide_a_car_by_steering_away_from_it():
+    """The cone sits on the human's current motion, not on its plan: no plan changes what it sees."""
+    reward = setup("obstructed_view").human.reward
+    sit = situation(-0.08, 0.06, 0.8, LEFT, 0.9)
+    dyn = setup("default").scenario.dynamics
+    others = dyn.rollout(sit.x_R, dyn.constant_velocity_controls(sit.x_R, 5))[..., None, :2]
+    straight = dyn.constant_velocity_controls(sit.x_H, 5)
+    swerve = straight.clone()
+    swerve[..., 1] = -1.0  # turning right, away from the robot
+    masks = [reward.visibility(sit.x_H, dyn.rollout(sit.x_H, u), others) for u in (straight, swerve)]
+    assert torch.equal(masks[0], masks[1])
+
+
 def test_lane_prediction_leaves_its_lane_when_the_robot_angles_toward_it():
     """Trucks far ahead, so that the swerve rule alone acts: robot in the middle lane 0.3 ahead."""
     angled = situation(MIDDLE, 0.3, 0.8, LEFT, 0.9, robot_heading=0.1, trucks_ahead=5.0)

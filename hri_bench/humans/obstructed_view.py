@@ -3,10 +3,17 @@
 Paper: "we hide cars that are not in a double-cone from the human, with a vertex angle of 45 degrees" (the
 front and back view through windscreen and mirror). Choices made here (conf/human/obstructed_view.yaml):
 
-- the cone is taken per planned step, around the human's heading at that step, with its vertex at the
-  human's centre; a car at angle theta from the heading axis is seen with weight
-  ``sigmoid(sharpness * (cos^2 theta - cos^2(vertex/2)))``: cos^2 makes the cone double (front and back),
-  and the smooth mask keeps the Newton best response well-behaved (a hard cut is a cliff in the reward);
+- the cone is taken per planned step, with its vertex where the human's *current motion* (its speed and
+  heading now, kept constant) takes it at that step and its axis along the current heading; a car at
+  angle theta from the axis is seen with weight ``sigmoid(sharpness * (cos^2 theta - cos^2(vertex/2)))``:
+  cos^2 makes the cone double (front and back), and the smooth mask keeps the reward continuous as a car
+  crosses the cone's edge;
+- the cone does not follow the human's *planned* trajectory: a cone that turns with the planned heading
+  lets the human steer to hide a car it would rather not see, which makes its best response multimodal.
+  Measured with such a cone: the oracle's prediction and the human landed in different local optima
+  (errors up to 1.8 in the first control) and the oracle collided in 2 of 6 test episodes. With the cone
+  on the current motion the mask depends on the state and the robot's plan only, and the human's problem
+  has the default human's structure;
 - the mask multiplies the hidden car's car-proximity Gaussian, so a hidden car is absent from the reward;
 - trucks are not hidden: the paper hides cars, and the trucks ahead in the middle lane sit inside the
   human's front cone whenever they are close enough to matter.
@@ -40,7 +47,7 @@ def cone_mask(position: torch.Tensor, heading: torch.Tensor, others: torch.Tenso
 
 
 class ObstructedViewReward(LinearReward):
-    """The human's reward with other cars masked by the view cone at each planned step."""
+    """The human's reward with other cars masked, at each planned step, by the cone on its current motion."""
 
     def __init__(self, *args, half_angle: float, sharpness: float, **kwargs) -> None:
         super().__init__(*args, **kwargs)
@@ -49,7 +56,9 @@ class ObstructedViewReward(LinearReward):
     def visibility(self, x0: torch.Tensor, traj: torch.Tensor, others: torch.Tensor | None) -> torch.Tensor | None:
         if others is None:
             return None
-        return cone_mask(traj[..., :2], traj[..., 3], others, self.half_angle, self.sharpness)
+        T = traj.shape[-2]
+        ahead = self.dynamics.rollout(x0, self.dynamics.constant_velocity_controls(x0, T))  # (..., T, 4), not in u
+        return cone_mask(ahead[..., :2], ahead[..., 3], others, self.half_angle, self.sharpness)
 
 
 @register_human("obstructed_view")
