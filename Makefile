@@ -22,7 +22,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q -e '.[dev]'
 	touch $(STAMP)
 
-# The demo: the smoke s0 sweep (ToM and the black-box learners, 0 and 200 samples) and its figure.
+# The demo: the smoke s0 sweep (ToM and the black-box learners at 0 and 50 samples, one seed) and its figure.
 demo: install
 	$(BIN)/python -m analysis --scale smoke --figures s0 -- $(OVERRIDES)
 	@echo "Figure in $(CURDIR)/figures/s0.png; runs in $(CURDIR)/mlflow.db: 'make ui' to browse them."

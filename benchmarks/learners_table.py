@@ -26,9 +26,12 @@ def load(uri: str, experiment: str) -> pd.DataFrame:
         "seed": df["tags.seed"].astype(int), "episodes": df["params.n_test_episodes"].astype(int),
         "test_reward": df["metrics.test_reward"], "merge_front_rate": df["metrics.merge_front_rate"],
         "collisions": df["metrics.collisions"], "wall_time": df["metrics.wall_time"], "fit_time": df["metrics.fit_time"],
+        "start_time": df["start_time"],
     })
-    return out.sort_values(["learner", "n_samples", "seed"]).drop_duplicates(["learner", "human", "n_samples", "seed",
-                                                                               "episodes"], keep="last")
+    # a trial run twice (e.g. under an older commit, whose config hash differs): its latest run counts
+    out = out.sort_values("start_time").drop_duplicates(["learner", "human", "n_samples", "seed", "episodes"],
+                                                        keep="last")
+    return out.drop(columns="start_time").sort_values(["learner", "n_samples", "seed"])
 
 
 def table(df: pd.DataFrame) -> pd.DataFrame:
