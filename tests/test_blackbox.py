@@ -233,3 +233,19 @@ def test_a_repeated_mb_i_trial_hits_the_cache_and_gives_the_identical_test_rewar
     assert np.bincount(data.episode).tolist() == [5, 5, 5, 5]  # per round: an on-policy, then an idealized episode
     assert set(first.curves) >= {"pretrain_loss", "fit0_loss", "fit1_loss", "new_data_loss"}
     assert first.curves["round_samples"] == [10.0, 10.0] and (first.model_dir / "model.pt").exists()
+
+
+def test_black_box_learners_of_one_seed_share_one_cached_pretraining(tmp_path):
+    """mb_on's pre-trained net is reused by mb_off (same isolation data, net and seed) without changing it."""
+    alone = run_trial(composed("learner=mb_off", "n_samples=20", f"cache_dir={tmp_path / 'a'}", *TINY))
+    run_trial(composed("learner=mb_on", "n_samples=10", "learner.schedule.iterations=1",
+                       f"cache_dir={tmp_path / 'b'}", *TINY))
+    assert len(list((tmp_path / "b" / "pretrained").glob("*/done"))) == 1
+    cfg = composed("learner=mb_off", "n_samples=20", f"cache_dir={tmp_path / 'b'}", *TINY)
+    setup = build_setup(cfg)
+    shared = run_trial(cfg, setup=setup)
+    assert len(list((tmp_path / "b" / "pretrained").glob("*/done"))) == 1  # loaded, not built again
+    assert shared.summary["test_reward"] == alone.summary["test_reward"]
+    assert shared.curves["pretrain_loss"] == alone.curves["pretrain_loss"]
+    a, b = Predictor.load(alone.model_dir / "model.pt"), Predictor.load(shared.model_dir / "model.pt")
+    assert all(torch.equal(p, q) for p, q in zip(a.net.state_dict().values(), b.net.state_dict().values(), strict=True))

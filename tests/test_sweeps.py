@@ -116,8 +116,9 @@ def test_every_sweep_composes_and_names_existing_configs(name, scale):
 
 def test_paper_scale_is_the_papers_design():
     (s0, paper), (ppo, _) = swept("s0", "paper"), swept("s0_ppo", "paper")
-    assert s0["learner"] == "tom,mb_off,mb_on,mb_i" and s0["seed"] == "range(5)"
-    assert s0["n_samples"].split(",")[0] == "0" and int(s0["n_samples"].split(",")[-1]) >= 1000
+    assert set(s0["learner"].split(",")) == {"tom", "mb_off", "mb_on", "mb_i"} and s0["seed"] == "range(5)"
+    sizes = [int(n) for n in s0["n_samples"].split(",")]
+    assert min(sizes) == 0 and max(sizes) >= 1000 and sizes == sorted(sizes, reverse=True)  # longest trials first
     assert ppo["seed"] == "range(4)" and min(map(int, ppo["n_samples"].split(","))) >= 10 * 1000
     assert paper["planner"]["starts"] == composed()["planner"]["starts"]  # the smoke scale's shortcut is gone
     assert len(swept("simmods", "paper")[0]["human"].split(",")) == 7

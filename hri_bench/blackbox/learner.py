@@ -17,9 +17,12 @@ round's fit (`init: previous`). The saved directory holds:
 
 from __future__ import annotations
 
+import dataclasses
+import json
 from abc import abstractmethod
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import torch
 
@@ -29,7 +32,7 @@ from hri_bench.blackbox.network import Predictor, Standardizer
 from hri_bench.blackbox.training import TrainingConfig, loss, train
 from hri_bench.data.collect import generator
 from hri_bench.data.dataset import Dataset
-from hri_bench.learners.base import TrainedLearner, TrialSetup, write_json
+from hri_bench.learners.base import MODEL_SCHEMA, TrainedLearner, TrialSetup, write_json
 from hri_bench.planning.human_model import HumanModel
 from hri_bench.robots import PlanningRobot, Robot
 
@@ -90,11 +93,34 @@ class BlackBoxLearner(TrainedLearner):
                       self.setup.progress, "pre-train epochs")
         return pred, curve
 
+    def pretrain_spec(self) -> dict[str, Any]:
+        """What determines the pre-trained network: the isolation data, the net, its pre-training, the seed.
+
+        Not the learner's name, schedule or fine-tuning settings, so mb_off, mb_on, mb_i and mb_n trials of
+        one seed (at any n_samples) share one cached pre-training (it is deterministic under the seed).
+        """
+        s, c = self.setup, self.setup.cfg
+        fields = {k: v for k, v in dataclasses.asdict(self.training).items()
+                  if k not in ("epochs", "init", "mix_isolation")}
+        return {"schema": MODEL_SCHEMA, "scenario": c["scenario"], "human": s.data_human_cfg, "data": c["data"],
+                "history": self.encoding.history, "horizon": self.encoding.horizon, "hidden": self.hidden,
+                "pretraining": fields, "seed": s.seed}
+
+    def pretrained(self, x: torch.Tensor, y: torch.Tensor) -> tuple[Predictor, list[float]]:
+        """`pretrain(x, y)` through the cache (kind `pretrained`): built once, then loaded bit for bit."""
+        def build(out: Path) -> None:
+            pred, curve = self.pretrain(x, y)
+            pred.save(out / "model.pt")
+            write_json(out / "curve.json", {"pretrain_loss": curve})
+
+        path = self.setup.cache.get_or_build("pretrained", self.pretrain_spec(), build)
+        return Predictor.load(path / "model.pt"), json.loads((path / "curve.json").read_text())["pretrain_loss"]
+
     def train(self, out: Path) -> None:
         cfg = self.training
         iso = self.isolation()
         x, y = self.encoding.from_dataset(iso)
-        pretrained, curve = self.pretrain(x, y)
+        pretrained, curve = self.pretrained(x, y)
         curves: dict[str, list[float]] = {"pretrain_loss": curve, "new_data_loss": [], "round_samples": []}
         pred, data = pretrained, []
         segments, final = x.shape[0], (curve or [float("nan")])[-1]
