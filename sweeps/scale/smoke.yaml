@@ -7,3 +7,7 @@ scale: smoke
 n_test_episodes: 3        # gaps 0.05, 0.125, 0.2 of the test range (paper scale: 50)
 planner:
   starts: [warm]          # single-start planning: ~10x faster at small batches (README, "Planner speed")
+data:
+  isolation:
+    n_samples: 500        # half the pre-training data (paper scale: 1000): the black-box fits on it dominate
+                          # the smoke sweeps' time (measured: `make figures` 15.8 -> see docs/RESULTS.md)
