@@ -288,6 +288,22 @@ def test_oracle_runs_end_to_end_against_each_human(name):
     assert res.summary["human_unconverged_rate"] == 0.0  # the ground-truth human's own solves, counted
 
 
+# tom and mb_i learn from a little data of the modified human itself (mb_i's idealized half from its oracle)
+LEARN = ["n_samples=12", "data.isolation.n_samples=30", "data.episode_steps=6"]
+MB = ["learner.schedule.iterations=2", "learner.training.pretrain_epochs=2", "learner.training.epochs=2"]
+
+
+@pytest.mark.parametrize("name", MODIFIED)
+@pytest.mark.parametrize("learner", ["tom", "mb_i"])
+def test_learners_run_end_to_end_against_each_human(name, learner):
+    res = run_trial(config(f"learner={learner}", f"human={name}", *LEARN, *(MB if learner == "mb_i" else []), *TINY))
+    assert math.isfinite(res.summary["test_reward"])
+    if learner == "tom":  # learned weights are logged; the default human's feature names
+        assert any(k.startswith("learned.") for k in res.summary)
+    else:
+        assert res.curves["round_samples"] == [6.0, 6.0]
+
+
 @pytest.mark.parametrize("override, message", [
     ("human=obstructed_view human.view.vertex_angle_deg=200", "human.view.vertex_angle_deg must be < 180"),
     ("human=obstructed_view ~human.view", "human.view must be a mapping"),
