@@ -29,8 +29,6 @@ class ArtifactCache:
 
     def __init__(self, root: str | os.PathLike | None) -> None:
         self.root = None if root is None else Path(root).resolve()
-        self.hits = 0
-        self.builds = 0
 
     def entry(self, kind: str, spec: Mapping[str, Any]) -> Path | None:
         """The finished entry's directory, or None if it has not been built (or caching is off)."""
@@ -43,9 +41,7 @@ class ArtifactCache:
         """Directory holding the artifact; `build(dir)` writes it there when it is not cached yet."""
         found = self.entry(kind, spec)
         if found is not None:
-            self.hits += 1
             return found
-        self.builds += 1
         base = self.root / kind if self.root is not None else Path(tempfile.mkdtemp(prefix="hri_bench_"))
         base.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=".building-", dir=base))

@@ -10,10 +10,10 @@ against is the same trial as the s0 one.
 
 from __future__ import annotations
 
-import hashlib
-import json
 from collections.abc import Mapping
 from typing import Any
+
+from hri_bench.cache import spec_key
 
 NOT_RESULT_KEYS = frozenset({"tracking", "progress", "cache_dir", "torch_threads", "resume", "scale"})
 DESIGN_KEY = "design"  # a sweep file's table of sizes per scale (already resolved into the trial's keys)
@@ -29,7 +29,7 @@ def trial_hash(cfg: Mapping[str, Any]) -> str:
     keep = {k: v for k, v in trial_config(cfg).items() if k not in NOT_RESULT_KEYS}
     if keep.get("train_human") is None:
         keep["train_human"] = keep.get("human")
-    return hashlib.sha256(json.dumps(keep, sort_keys=True, default=str).encode()).hexdigest()[:16]
+    return spec_key(keep)
 
 
 def failure_line(name: str, overrides: str, error: str) -> str:

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
@@ -34,11 +32,6 @@ class TrialResult:
     wall_time: float
     curves: dict[str, list[float]] = field(default_factory=dict)
     model_dir: Path | None = None
-
-
-def trial_hash(cfg: Mapping) -> str:
-    """Stable hash of the resolved trial config (identifies a trial across sweeps and resumes)."""
-    return hashlib.sha256(json.dumps(cfg, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
 def run_name(cfg: Mapping) -> str:

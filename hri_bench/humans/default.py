@@ -43,7 +43,6 @@ class DefaultHuman(HumanSimulator):
         self.horizon = int(cfg["horizon"])
         if self.horizon < 1:
             raise ValueError(f"human.horizon must be >= 1, got {self.horizon}")
-        self.inner_tol, self.inner_max_iter = inner_tol, inner_max_iter
         self.reward = self.make_reward(scenario, cfg)
         self.best_response = BestResponse(self.reward, self.horizon, tol=inner_tol, max_iter=inner_max_iter)
         self.solves = 0
