@@ -27,6 +27,7 @@ from omegaconf import OmegaConf  # noqa: E402
 from hri_bench.evaluation import Episodes, run_episodes  # noqa: E402
 from hri_bench.humans.base import HumanSimulator  # noqa: E402
 from hri_bench.humans.obstructed_view import cone_mask  # noqa: E402
+from hri_bench.plotting import draw_scene  # noqa: E402
 from hri_bench.robots import Robot  # noqa: E402
 from hri_bench.trial import build_setup  # noqa: E402
 from hri_bench.world.dynamics import DTYPE  # noqa: E402
@@ -133,21 +134,10 @@ def _cone_panel(ax: plt.Axes, setup, extent: float, car: tuple[float, float]) ->
 
 
 def _rollout_panel(ax: plt.Axes, name: str, scenario: Scenario, ep: Episodes) -> None:
-    road = scenario.road
-    for e in road.edges:
-        ax.axvline(e, color="0.3", lw=1.0 if e in (road.left, road.right) else 0.5,
-                   ls="-" if e in (road.left, road.right) else "--")
-    for m in range(ep.trucks.shape[2]):
-        ax.plot(ep.trucks[0, :, m, 0], ep.trucks[0, :, m, 1], color="0.5", lw=5, alpha=0.4, solid_capstyle="butt")
-    ax.plot(ep.robot[0, :, 0], ep.robot[0, :, 1], color="tab:orange", lw=1.5, label="robot")
-    ax.plot(ep.human[0, :, 0], ep.human[0, :, 1], color="tab:blue", lw=1.5, label="human")
-    ax.plot(ep.human[0, ::5, 0], ep.human[0, ::5, 1], "o", color="tab:blue", ms=2.5)
-    ax.plot(ep.robot[0, ::5, 0], ep.robot[0, ::5, 1], "o", color="tab:orange", ms=2.5)
-    ax.set_xlim(road.left - 0.03, road.right + 0.03)
+    draw_scene(ax, scenario.road, ep.robot[0], ep.human[0], ep.trucks[0], every=5, ms=2.5)
     v = ep.human[0, :, 2]
     ax.set_title(f"{name}\nv_H {v[0]:.2f}→{v[-1]:.2f}", fontsize=8)
     ax.set_xlabel("x")
-    ax.tick_params(labelsize=7)
 
 
 def draw(out_dir: Path | str, steps: int = 20, gap: float = 0.1) -> list[Path]:

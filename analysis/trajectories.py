@@ -13,9 +13,8 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 
+from hri_bench.plotting import HUMAN, draw_scene
 from hri_bench.world.scenario import Scenario
-
-ROBOT, HUMAN = "tab:orange", "tab:blue"
 
 
 @dataclass
@@ -75,24 +74,15 @@ def draw(ax: plt.Axes, trial: TrialEpisodes, episode: int, title: str = "", pred
     with `predictions` the robot's predicted human plans (dashed) at those steps."""
     a, road = trial.arrays, trial.scenario.road
     robot, human, trucks = a["robot"][episode], a["human"][episode], a["trucks"][episode]
-    for e in road.edges:
-        outer = e in (road.left, road.right)
-        ax.axvline(e, color="0.3", lw=1.2 if outer else 0.6, ls="-" if outer else "--")
-    for m in range(trucks.shape[1]):
-        ax.plot(trucks[:, m, 0], trucks[:, m, 1], color="0.5", lw=6, alpha=0.4, solid_capstyle="butt")
-    for path, colour, label in ((human, HUMAN, "human"), (robot, ROBOT, "robot")):
-        ax.plot(path[:, 0], path[:, 1], color=colour, lw=1.5, label=label)
-        ax.plot(path[::every, 0], path[::every, 1], "o", color=colour, ms=3)
+    draw_scene(ax, road, robot, human, trucks, every)
     if predictions:
         for k, p in enumerate(predicted_paths(trial, episode, every)):
             ax.plot(p[:, 0], p[:, 1], color=HUMAN, lw=1.0, ls=":", label="predicted human" if k == 0 else None)
     ys = np.concatenate([robot[:, 1], human[:, 1]])
-    ax.set_xlim(road.left - 0.05, road.right + 0.05)
     ax.set_ylim(ys.min() - 0.1, max(ys.max(), trucks[-1, :, 1].max(initial=ys.max())) + 0.2)
     gap = robot[0, 1] - human[0, 1]
     ax.set_title(f"{title}\ngap {gap:.2f}, R {a['rewards'][episode].sum():.1f}", fontsize=8)
     ax.set_xlabel("x (lateral)")
-    ax.tick_params(labelsize=7)
 
 
 def middle_episode(trial: TrialEpisodes) -> int:
