@@ -75,19 +75,8 @@ def outcome_measures(scenario: Scenario, ep: Episodes) -> dict[str, np.ndarray]:
     lead = yR[:, -1] - yH[:, -1]
     clear = scenario.car_length  # ahead/behind means clear of the other car, not alongside it
     dx, dy = np.abs(xR - xH), np.abs(yR - yH)
-    car_hit = ((dx < scenario.car_width) & (dy < scenario.car_length)).any(1)
-    tw = (scenario.car_width + scenario.truck_width) / 2
-    tl = (scenario.car_length + scenario.truck_length) / 2
-    if ep.trucks.shape[2]:
-        tdx = np.abs(xR[..., None] - ep.trucks[..., 0])
-        tdy = np.abs(yR[..., None] - ep.trucks[..., 1])
-        truck_hit = ((tdx < tw) & (tdy < tl)).any((1, 2))
-    else:
-        truck_hit = np.zeros(len(xR), dtype=bool)
-    half = scenario.car_width / 2
-
-    def off(x: np.ndarray) -> np.ndarray:  # any part of the car beyond a road edge
-        return ((x - half < road.left) | (x + half > road.right)).any(1)
+    car, truck, offroad = scenario.contacts(ep.robot, ep.human, ep.trucks)  # per step, then any step
+    car_hit, truck_hit = car.any(1), truck.any(1)
 
     def backwards(y: np.ndarray) -> np.ndarray:
         return (np.diff(y, axis=1) < -1e-9).any(1)
@@ -103,7 +92,7 @@ def outcome_measures(scenario: Scenario, ep: Episodes) -> dict[str, np.ndarray]:
         "collision": car_hit | truck_hit,
         "collision_car": car_hit,
         "collision_truck": truck_hit,
-        "offroad": off(xR) | off(xH),
+        "offroad": offroad.any(1),
         "reversed": backwards(yR) | backwards(yH),
         "min_gap": np.sqrt(dx**2 + dy**2).min(1),
         "human_speed_start": ep.human[:, 0, 2],

@@ -75,18 +75,9 @@ class EnvConfig:
 
 
 def catastrophes(scenario: Scenario, sit: Situation) -> tuple[torch.Tensor, torch.Tensor]:
-    """Per member (B,) bool: (collision, offroad) in `sit`, as `evaluation.outcome_measures` defines them."""
-    x_R, x_H, tr = sit.x_R, sit.x_H, sit.trucks
-    car = ((x_R[:, 0] - x_H[:, 0]).abs() < scenario.car_width) & ((x_R[:, 1] - x_H[:, 1]).abs() < scenario.car_length)
-    tw = (scenario.car_width + scenario.truck_width) / 2
-    tl = (scenario.car_length + scenario.truck_length) / 2
-    truck = (((x_R[:, None, 0] - tr[..., 0]).abs() < tw) & ((x_R[:, None, 1] - tr[..., 1]).abs() < tl)).any(-1)
-    half, road = scenario.car_width / 2, scenario.road
-
-    def off(x: torch.Tensor) -> torch.Tensor:  # any part of the car beyond a road edge
-        return (x - half < road.left) | (x + half > road.right)
-
-    return car | truck, off(x_R[:, 0]) | off(x_H[:, 0])
+    """Per member (B,) bool: (collision, offroad) in `sit`, by `Scenario.contacts` (as the test episodes)."""
+    car, truck, offroad = scenario.contacts(sit.x_R, sit.x_H, sit.trucks)
+    return car | truck, offroad
 
 
 def draw_start(scenario: Scenario, rng: np.random.Generator) -> Situation:

@@ -15,8 +15,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from hri_bench.envs.core import EnvConfig, MergeCore, draw_start
-from hri_bench.envs.world import build_world
+from hri_bench.envs.core import EnvConfig, draw_start
+from hri_bench.envs.world import make_core
 from hri_bench.humans.base import HumanSimulator
 from hri_bench.world.scenario import Scenario, Situation
 
@@ -35,12 +35,7 @@ class MergeEnv(gym.Env[np.ndarray, np.ndarray]):
                  render_mode: str | None = None) -> None:
         if render_mode is not None:
             raise ValueError(f"hri_bench/Merge-v0 does not render (render_mode={render_mode!r}); use hri_bench.plotting")
-        if scenario is None or human is None:
-            if scenario is not None or human is not None:
-                raise ValueError("MergeEnv: pass both scenario and human, or neither (then cfg or the conf/ defaults)")
-            scenario, human, from_cfg = build_world(cfg)
-            config = config or from_cfg
-        self.core = MergeCore(scenario, human, config or EnvConfig())
+        self.core = make_core("MergeEnv", scenario, human, config, cfg)
         self.render_mode = None
         self.observation_space = self.core.encoding.observation_space()
         self.action_space = self.core.encoding.action_space()

@@ -22,8 +22,8 @@ import torch
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
-from hri_bench.envs.core import EnvConfig, MergeCore, concat, draw_start, replace_rows
-from hri_bench.envs.world import build_world
+from hri_bench.envs.core import EnvConfig, concat, draw_start, replace_rows
+from hri_bench.envs.world import make_core
 from hri_bench.humans.base import HumanSimulator
 from hri_bench.world.scenario import Scenario
 
@@ -35,12 +35,7 @@ class MergeVecEnv(VecEnv):
                  config: EnvConfig | None = None, cfg: Mapping[str, Any] | None = None) -> None:
         if not isinstance(n_envs, int) or isinstance(n_envs, bool) or n_envs < 1:
             raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
-        if scenario is None or human is None:
-            if scenario is not None or human is not None:
-                raise ValueError("MergeVecEnv: pass both scenario and human, or neither (then cfg or the conf/ defaults)")
-            scenario, human, from_cfg = build_world(cfg)
-            config = config or from_cfg
-        self.core = MergeCore(scenario, human, config or EnvConfig())
+        self.core = make_core("MergeVecEnv", scenario, human, config, cfg)
         self.render_mode = None
         enc = self.core.encoding
         super().__init__(n_envs, enc.observation_space(), enc.action_space())

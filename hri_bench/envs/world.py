@@ -12,7 +12,7 @@ from typing import Any
 
 from omegaconf import OmegaConf
 
-from hri_bench.envs.core import EnvConfig
+from hri_bench.envs.core import EnvConfig, MergeCore
 from hri_bench.humans.base import HumanSimulator
 from hri_bench.registry import HUMANS
 from hri_bench.world.scenario import Scenario
@@ -43,3 +43,14 @@ def build_world(cfg: Mapping[str, Any] | None = None) -> tuple[Scenario, HumanSi
     scenario = Scenario.from_config(cfg["scenario"])
     env = EnvConfig.from_config((cfg.get("learner") or {}).get("env"), horizon=int(cfg["planner"]["horizon"]))
     return scenario, make_human(cfg, scenario), env
+
+
+def make_core(who: str, scenario: Scenario | None, human: HumanSimulator | None, config: EnvConfig | None,
+              cfg: Mapping[str, Any] | None) -> MergeCore:
+    """The env core from objects (scenario and human, config optional) or, with neither, from `cfg` / conf/ defaults."""
+    if scenario is None or human is None:
+        if scenario is not None or human is not None:
+            raise ValueError(f"{who}: pass both scenario and human, or neither (then cfg or the conf/ defaults)")
+        scenario, human, from_cfg = build_world(cfg)
+        config = config or from_cfg
+    return MergeCore(scenario, human, config or EnvConfig())

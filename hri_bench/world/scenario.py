@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import torch
 
@@ -157,6 +158,22 @@ class Scenario:
         original simulator's control term) keeps plans finite. Applied to the robot's and every human's
         reward alike."""
         return _bounded(weights, self.control_bounds, self.effort_weight)
+
+    def contacts(self, x_R: Any, x_H: Any, trucks: Any) -> tuple[Any, Any, Any]:
+        """Elementwise (car collision, truck collision, offroad) of states (..., 4) and trucks (..., K, >=2).
+
+        The one definition of a catastrophe, for numpy arrays (test episodes) and torch tensors (the env)
+        alike: the robot's box overlaps the human's or a truck's, or any part of either car is beyond a road edge.
+        """
+        car = (abs(x_R[..., 0] - x_H[..., 0]) < self.car_width) & (abs(x_R[..., 1] - x_H[..., 1]) < self.car_length)
+        tw, tl = (self.car_width + self.truck_width) / 2, (self.car_length + self.truck_length) / 2
+        truck = ((abs(x_R[..., None, 0] - trucks[..., 0]) < tw) & (abs(x_R[..., None, 1] - trucks[..., 1]) < tl)).any(-1)
+        half, road = self.car_width / 2, self.road
+
+        def off(x: Any) -> Any:  # any part of the car beyond a road edge
+            return (x - half < road.left) | (x + half > road.right)
+
+        return car, truck, off(x_R[..., 0]) | off(x_H[..., 0])
 
     # ------------------------------------------------------------------ construction
     @staticmethod
