@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 import torch
 
@@ -294,29 +295,24 @@ def test_training_starts_never_overlap_the_robot(scenario):
 
 def test_contacts_are_one_definition_for_numpy_episodes_and_torch_env_states(scenario):
     """Boxes overlap within a car length/width (or half car + half truck); offroad means any part past an edge."""
-    import numpy as np
-
-    sc, centre = scenario, scenario.road.centres[0]
-    up = math.pi / 2
-    rows = {  # (robot, human, truck) -> (car hit, truck hit, offroad)
-        "clear":        ([centre, 0.0, 1, up], [centre, -0.5, 1, up], [centre + 0.5, 2.0, 0.0]),
-        "car behind":   ([centre, 0.0, 1, up], [centre, -0.9 * sc.car_length, 1, up], [centre + 0.5, 2.0, 0.0]),
-        "car beside":   ([centre, 0.0, 1, up], [centre + 0.9 * sc.car_width, 0, 1, up], [centre + 0.5, 2.0, 0.0]),
-        "truck ahead":  ([centre, 0.0, 1, up], [centre, -0.5, 1, up],
-                         [centre, 0.99 * (sc.car_length + sc.truck_length) / 2, 0.0]),
-        "robot offroad": ([sc.road.left + 0.4 * sc.car_width, 0.0, 1, up], [centre, -0.5, 1, up], [centre + 0.5, 2.0, 0.0]),
-        "human offroad": ([centre, 0.0, 1, up], [sc.road.right - 0.4 * sc.car_width, -0.5, 1, up], [centre + 0.5, 2.0, 0.0]),
+    sc, centre, up = scenario, scenario.road.centres[0], math.pi / 2
+    robot, human, far_truck = [centre, 0.0, 1, up], [centre, -0.5, 1, up], [centre + 0.5, 2.0, 0.0]
+    cases = {  # name: robot, human, truck -> (car hit, truck hit, offroad)
+        "clear": (robot, human, far_truck, (0, 0, 0)),
+        "car behind": (robot, [centre, -0.9 * sc.car_length, 1, up], far_truck, (1, 0, 0)),
+        "car beside": (robot, [centre + 0.9 * sc.car_width, 0, 1, up], far_truck, (1, 0, 0)),
+        "truck ahead": (robot, human, [centre, 0.99 * (sc.car_length + sc.truck_length) / 2, 0.0], (0, 1, 0)),
+        "robot offroad": ([sc.road.left + 0.4 * sc.car_width, 0.0, 1, up], human, far_truck, (0, 0, 1)),
+        "human offroad": (robot, [sc.road.right - 0.4 * sc.car_width, -0.5, 1, up], far_truck, (0, 0, 1)),
     }
-    expected = {"clear": (0, 0, 0), "car behind": (1, 0, 0), "car beside": (1, 0, 0), "truck ahead": (0, 1, 0),
-                "robot offroad": (0, 0, 1), "human offroad": (0, 0, 1)}
-    x_R, x_H, trucks = (np.array([r[i] for r in rows.values()], dtype=float) for i in range(3))
+    x_R, x_H, trucks = (np.array([c[i] for c in cases.values()], dtype=float) for i in range(3))
     trucks = trucks[:, None, :]  # one truck each
 
     from_numpy = sc.contacts(x_R, x_H, trucks)
     from_torch = sc.contacts(*(torch.tensor(a, dtype=DTYPE) for a in (x_R, x_H, trucks)))
 
-    for k, name in enumerate(rows):
-        assert tuple(int(m[k]) for m in from_numpy) == expected[name], name
+    for k, (name, case) in enumerate(cases.items()):
+        assert tuple(int(m[k]) for m in from_numpy) == case[3], name
     for a, b in zip(from_numpy, from_torch, strict=True):
         assert np.array_equal(a, b.numpy())
     no_trucks = sc.contacts(x_R, x_H, trucks[:, :0])[1]
