@@ -13,8 +13,8 @@ import torch
 from tqdm.auto import tqdm
 
 from hri_bench.humans.base import HumanSimulator
-from hri_bench.planning.nested import shift
 from hri_bench.robots import Robot
+from hri_bench.world.dynamics import shift
 from hri_bench.world.scenario import Scenario, Situation
 
 

@@ -31,7 +31,7 @@ import torch
 
 from hri_bench.envs.encoding import Encoding
 from hri_bench.humans.base import HumanSimulator
-from hri_bench.planning.nested import shift
+from hri_bench.world.dynamics import shift
 from hri_bench.world.scenario import Scenario, Situation
 
 

@@ -38,7 +38,7 @@ class Dynamics:
         """States x_1..x_T (shape (..., T, 4)) reached from x0 (..., 4) under controls u (..., T, 2).
 
         Heading and position are cumulative sums and speed a closed-form linear recurrence (one matrix
-        product); only where the speed floor binds does the speed fall back to a T-step loop.
+        product); where the speed floor binds the speed comes from the T-step floored recurrence.
         """
         dt = self.dt
         a, omega = u[..., 0], u[..., 1]
@@ -61,8 +61,8 @@ class Dynamics:
             return v
         m, k = self.min_speed, self.floor_sharpness
         near = (v < m + 40.0 / k).any(-1, keepdim=True)  # rows where the floor changes any bit
-        if not bool(near.any()):
-            return v
+        # The floored recurrence for every row, kept only where it matters: a masked choice rather than a
+        # data-dependent branch, so the function traces to one graph (planning/kernels.py).
         speeds, vt = [], v0
         for t in range(T):
             vt = m + torch.nn.functional.softplus(k * (decay * vt + self.dt * a[..., t] - m)) / k
@@ -79,3 +79,8 @@ class Dynamics:
         u = torch.zeros(*x.shape[:-1], horizon, 2, dtype=x.dtype)
         u[..., 0] = a[..., None]
         return u
+
+
+def shift(plan: torch.Tensor) -> torch.Tensor:
+    """Receding-horizon warm start of a plan (B, T, 2): drop the executed first control, repeat the last one."""
+    return torch.cat([plan[:, 1:], plan[:, -1:]], dim=1)
