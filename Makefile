@@ -31,7 +31,7 @@ figures: install
 	$(BIN)/python -m analysis --scale $(SCALE) -- $(OVERRIDES)
 
 test: install
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile   # two workers, one test file each at a time
 
 bench: install
 	$(BIN)/python benchmarks/bench_planner.py

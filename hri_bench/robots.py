@@ -7,8 +7,8 @@ from abc import ABC, abstractmethod
 import torch
 
 from hri_bench.planning.human_model import HumanModel
-from hri_bench.planning.nested import NestedPlanner, shift
-from hri_bench.world.dynamics import Dynamics
+from hri_bench.planning.nested import NestedPlanner
+from hri_bench.world.dynamics import Dynamics, shift
 from hri_bench.world.scenario import Situation
 
 
@@ -41,7 +41,7 @@ class PlanningRobot(Robot):
 
     def act(self, sit: Situation) -> torch.Tensor:
         res = self.planner.plan(sit, self.model, self.warm_R, self.warm_H)
-        self.warm_R, self.warm_H, self.last_prediction = shift(res.u_R), shift(res.u_H), res.u_H
+        self.warm_R, self.warm_H, self.last_prediction = shift(res.u_R), res.warm_H, res.u_H
         self.evaluations += res.evaluations
         self.plans += int(res.converged.numel())
         self.unconverged += int((~res.converged).sum())

@@ -15,6 +15,7 @@ import torch
 from hri_bench.cache import ArtifactCache
 from hri_bench.evaluation import Episodes, outcome_measures, run_episodes, summarize
 from hri_bench.learners.base import TrialSetup
+from hri_bench.planning import kernels
 from hri_bench.planning.nested import NestedPlanner, PlannerConfig
 from hri_bench.registry import HUMANS, LEARNERS
 from hri_bench.validation import validate
@@ -61,6 +62,8 @@ def build_setup(cfg: Mapping) -> TrialSetup:
     scenario = Scenario.from_config(cfg["scenario"])
     pcfg = planner_config(cfg["planner"])
     planner = NestedPlanner(scenario, pcfg)
+    cache_dir = cfg.get("cache_dir")
+    kernels.configure(pcfg.compile, None if cache_dir is None else Path(cache_dir) / "kernels")
 
     def make_human(hcfg: Mapping):
         return HUMANS.get(hcfg["name"])(scenario, hcfg, inner_tol=pcfg.inner_tol, inner_max_iter=pcfg.inner_max_iter)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -13,6 +14,9 @@ from hri_bench.planning.nested import NestedPlanner, PlannerConfig
 from hri_bench.world.scenario import Scenario
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
+# The suite runs the planner eager (conf/planner/nested.yaml reads this; subprocesses inherit it): compiling
+# its kernels from a clean cache takes minutes. tests/test_kernels.py tests the compiled path itself.
+os.environ["HRI_BENCH_COMPILE"] = "false"
 
 
 def load_conf(group: str, name: str) -> dict:

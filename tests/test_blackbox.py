@@ -151,9 +151,11 @@ def test_planner_gradients_through_the_network_are_finite_and_non_zero(scenario,
     total, direct = grad(True), grad(False)
     through = total - direct
     assert torch.isfinite(total).all() and through.abs().amax() > 1e-8
-    fresh = PlanContext(sit, torch.zeros(sit.batch, T, 2, dtype=DTYPE))
-    predicted = model.predict(fresh, torch.arange(sit.batch), u_R)
-    assert torch.equal(fresh.warm_H, predicted.detach())  # the planner's preconditioner reads it there
+    r = model.respond(ctx, torch.arange(sit.batch), u_R)  # the planner's view: prediction and its pullback
+    torch.testing.assert_close(r.u_H, pred(sit, u_R).detach())
+    torch.testing.assert_close(r.pullback(torch.ones_like(r.u_H)),
+                               torch.autograd.grad(pred(sit, u_R).sum(), u_R)[0])
+    assert not ctx.warm_H.any()  # models read the call's warm starts and never write them
     res = make_planner(starts=("warm", "left")).plan(sit, model)
     assert res.u_R.shape == (sit.batch, T, 2) and torch.isfinite(res.u_R).all() and torch.isfinite(res.value).all()
     torch.testing.assert_close(res.u_H, pred(sit, res.u_R))

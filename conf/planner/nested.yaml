@@ -8,7 +8,11 @@ initial_step: 0.5        # length of the first (steepest-descent) step
 inner_tol: 1.0e-8        # Newton stops at max |d R_H / d u_H| < this: keeps the outer line search clean
 inner_max_iter: 50
 starts: [warm, left]     # multi-start: shifted previous plan and a steer-left plan, best kept (brake never won)
+extra_start_max_iter: 4  # L-BFGS iterations of every start but the first, per step (null: outer_max_iter); README "Planner speed"
 steer_rate: 0.5          # omega of the "left"/"right" start plans
 brake_accel: -1.0        # a of the "brake" start plan
 precondition: true       # variable-metric L-BFGS: initial inverse Hessian from the direct Hessian of R_R each iteration
 min_curvature: 1.0e-3     # eigenvalue floor of that preconditioner (indefinite directions are reflected)
+compile: ${oc.decode:${oc.env:HRI_BENCH_COMPILE,true}}   # hot kernels compiled ahead of time and cached in <cache_dir>/kernels
+                         # (planning/kernels.py); false: eager, same numbers up to rounding. The test suite sets
+                         # HRI_BENCH_COMPILE=false (tests/conftest.py) except where it tests the compiled path.

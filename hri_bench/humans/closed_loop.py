@@ -28,6 +28,7 @@ import torch
 from hri_bench.humans.default import DefaultHuman
 from hri_bench.planning.human_model import HumanModel, PlanContext
 from hri_bench.planning.newton import Objective, ascent_direction, newton_maximize
+from hri_bench.world.dynamics import shift
 from hri_bench.world.rewards import LinearReward
 from hri_bench.world.scenario import Scenario, Situation
 
@@ -176,49 +177,46 @@ class PlanModel(HumanModel):
         if u_R.shape[1] != self.horizon:
             raise ValueError(f"human.model=plan predicts {self.horizon} steps but the robot plans {u_R.shape[1]}: "
                              "use human.model=rollout")
-        u_H = self.human.plan_step(ctx.situation.index(idx), u_R, ctx.warm_H[idx])
-        ctx.warm_H[idx] = u_H.detach()
-        return u_H
+        return self.human.plan_step(ctx.situation.index(idx), u_R, ctx.warm_H[idx])
 
 
 class RolloutModel(HumanModel):
     """Predicts a closed-loop human over the robot plan's horizon by replaying its `plan_step` (module doc).
 
-    Warm starts: each predicted step's plan is kept per row of the current planning context and starts
-    that step's solve at the next call (the outer optimiser moves u_R a little per evaluation, so most
-    solves start next to their answer); a new context starts from its `warm_H` shifted k times.
+    Warm starts follow the human's own rule (planning/human_model.py): predicted step 0 starts from the
+    context's warm start, step k from the plan of step k-1 shifted, exactly as the simulated human would
+    replan if the robot executed its plan.
     """
 
     def __init__(self, human: ClosedLoopHuman) -> None:
         self.human = human
         self.horizon = human.horizon  # the human's own planning horizon; predictions have the robot plan's length
-        self._ctx: PlanContext | None = None  # held (not an id) so that a new context is never mistaken for it
-        self._plans: torch.Tensor | None = None  # (rows of _ctx, T, T_h, 2) last plan of each predicted step
 
-    def _warm_plans(self, ctx: PlanContext, T: int) -> torch.Tensor:
-        if self._ctx is not ctx or self._plans is None or self._plans.shape[1] != T:
-            w = ctx.warm_H
-            shifted = [torch.cat([w[:, k:], w[:, -1:].expand(-1, k, -1)], dim=1) for k in range(T)]
-            self._ctx = ctx
-            self._plans = torch.stack([pad_plan(s, self.human.horizon) for s in shifted], dim=1).clone()
-        return self._plans
-
-    def predict(self, ctx: PlanContext, idx: torch.Tensor, u_R: torch.Tensor) -> torch.Tensor:
+    def _rollout(self, ctx: PlanContext, idx: torch.Tensor, u_R: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The executed controls (b, T, 2) of the predicted closed loop and the human's plan at its first step."""
         sit = ctx.situation.index(idx)
         dyn, T = self.human.scenario.dynamics, u_R.shape[1]
-        warm = self._warm_plans(ctx, T)
         traj_R = dyn.rollout(sit.x_R, u_R)
         x_H, trucks = sit.x_H, sit.trucks
-        executed = []
+        warm = pad_plan(ctx.warm_H[idx], self.human.horizon)
+        executed, first = [], None
         for k in range(T):
             x_R = sit.x_R if k == 0 else traj_R[:, k - 1]
             view = torch.cat([u_R[:, k:], u_R[:, -1:].expand(-1, k, -1)], dim=1)  # the plan shifted k times
-            plan = self.human.plan_step(Situation(x_R, x_H, trucks), view, warm[idx, k])
-            warm[idx, k] = plan.detach()
+            plan = self.human.plan_step(Situation(x_R, x_H, trucks), view, warm)
+            first = plan if first is None else first
+            warm = shift(plan.detach())
             executed.append(plan[:, 0])
             x_H = dyn.step(x_H, plan[:, 0])
             trucks = trucks.clone()
             trucks[..., 1] = trucks[..., 1] + dyn.dt * trucks[..., 2]
-        u_H = torch.stack(executed, dim=1)
-        ctx.warm_H[idx] = u_H.detach()
-        return u_H
+        return torch.stack(executed, dim=1), first
+
+    def predict(self, ctx: PlanContext, idx: torch.Tensor, u_R: torch.Tensor) -> torch.Tensor:
+        return self._rollout(ctx, idx, u_R)[0]
+
+    def predict_and_warm(self, ctx: PlanContext, idx: torch.Tensor, u_R: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        """The next call's warm start is the human's *plan* now, shifted (what the simulated human uses), not the
+        shifted prediction, which holds the first controls of later plans."""
+        executed, first = self._rollout(ctx, idx, u_R)
+        return executed, pad_plan(shift(first.detach()), u_R.shape[1])

@@ -2,14 +2,16 @@
 
 Solved by Newton's method (exact Hessians from autograd). Its derivative with respect to the robot's plan
 comes from the implicit function theorem: at the optimum grad_H R_H = 0, so
-``du_H*/du_R = -H^-1 d2R_H/du_H du_R`` and, for an outer loss L, ``dL/du_R = -J^T H^-1 dL/du_H``. The
-backward pass computes ``J^T z`` as one vector-Jacobian product, so J is never formed.
+``du_H*/du_R = -H^-1 d2R_H/du_H du_R`` and, for an outer loss L, ``dL/du_R = -J^T H^-1 dL/du_H``
+(`pullback`). ``J^T z`` is one vector-Jacobian product, so J is never formed. Values, gradients, Hessians
+and that product come from the reward's kernels (planning/derivatives.py: compiled or eager).
 """
 
 from __future__ import annotations
 
 import torch
 
+from hri_bench.planning.derivatives import RewardKernels
 from hri_bench.planning.newton import ascent_direction, newton_maximize
 from hri_bench.world.rewards import LinearReward
 from hri_bench.world.scenario import Situation
@@ -22,6 +24,7 @@ class BestResponse:
         if horizon < 1:
             raise ValueError(f"best-response horizon must be >= 1, got {horizon}")
         self.reward, self.horizon, self.tol, self.max_iter = reward, horizon, tol, max_iter
+        self.kernels = RewardKernels(reward, horizon)
         self.last_converged: torch.Tensor | None = None
 
     def objective(self, sit: Situation, u_R: torch.Tensor, theta: torch.Tensor | None = None):
@@ -40,12 +43,40 @@ class BestResponse:
 
     def solve(self, sit: Situation, u_R: torch.Tensor, warm: torch.Tensor,
               theta: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
-        """Best responses (b, T, 2) and their Hessians (b, 2T, 2T), Newton from the warm start (b, T, 2)."""
+        """Best responses (b, T, 2) and their Hessians (b, 2T, 2T), Newton from the warm start (b, T, 2).
+
+        theta: the human's weights (F,) (default: the reward's own), or per row (b, F) (eager only: IRL).
+        """
         T = self.horizon
-        res = newton_maximize(self.objective(sit, u_R.detach(), theta), warm[:, :T].reshape(-1, 2 * T),
-                              tol=self.tol, max_iter=self.max_iter)
+        u0 = warm[:, :T].reshape(-1, 2 * T)
+        if theta is not None and theta.dim() > 1:
+            res = newton_maximize(self.objective(sit, u_R.detach(), theta), u0, tol=self.tol, max_iter=self.max_iter)
+        else:
+            dyn, k = self.reward.dynamics, self.kernels
+            x_H, th = sit.x_H, self.reward.theta if theta is None else theta
+            others = k.others(sit.x_R, u_R.detach())
+            trucks = sit.truck_positions(T, dyn.dt)
+
+            def f(u: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
+                return k.value(u, x_H[idx], others[idx], trucks[idx], th)
+
+            def vgh(u: torch.Tensor, idx: torch.Tensor) -> tuple[torch.Tensor, ...]:
+                return k.vgh(u, x_H[idx], others[idx], trucks[idx], th)
+
+            res = newton_maximize(f, u0, tol=self.tol, max_iter=self.max_iter, vgh=vgh)
         self.last_converged = res.converged
         return res.u.view(-1, T, 2), res.hessian
+
+    def pullback(self, sit: Situation, u_R: torch.Tensor, u_H: torch.Tensor, hess: torch.Tensor,
+                 grad_u_H: torch.Tensor, theta: torch.Tensor | None = None) -> torch.Tensor:
+        """dL/du_R = -J^T H^-1 dL/du_H at the best responses u_H (b, T, 2) with Hessians `hess`."""
+        b, T = u_H.shape[0], self.horizon
+        # z = H^-1 dL/du_H (H symmetric; regularised like Newton's step where not negative definite).
+        z = -ascent_direction(grad_u_H.reshape(b, 2 * T), hess)
+        th = self.reward.theta if theta is None else theta
+        trucks = sit.truck_positions(T, self.reward.dynamics.dt)
+        mixed = self.kernels.mixed_vjp if th.dim() == 1 else self.kernels.mixed_vjp.eager  # per-row weights: eager
+        return -mixed(u_H.reshape(b, 2 * T), sit.x_H, sit.x_R, u_R.detach(), trucks, th, z)
 
     def __call__(self, sit: Situation, u_R: torch.Tensor, warm: torch.Tensor,
                  theta: torch.Tensor | None = None) -> torch.Tensor:
@@ -66,15 +97,4 @@ class _ImplicitBestResponse(torch.autograd.Function):
     @staticmethod
     def backward(ctx, grad_u_H):  # type: ignore[override]
         u_R, u_H, hess = ctx.saved_tensors
-        br: BestResponse = ctx.br
-        b, T = u_H.shape[0], br.horizon
-        # z = H^-1 dL/du_H (H symmetric; regularised like Newton's step where not negative definite).
-        z = -ascent_direction(grad_u_H.reshape(b, 2 * T), hess)
-        with torch.enable_grad():
-            uR = u_R.detach().requires_grad_(True)
-            uH = u_H.detach().reshape(b, 2 * T).requires_grad_(True)
-            f = br.objective(ctx.sit, uR, ctx.theta)
-            val = f(uH, torch.arange(b))
-            (gH,) = torch.autograd.grad(val.sum(), uH, create_graph=True)
-            (jtz,) = torch.autograd.grad((gH * z).sum(), uR)
-        return -jtz, None, None, None, None
+        return ctx.br.pullback(ctx.sit, u_R, u_H, hess, grad_u_H, ctx.theta), None, None, None, None

@@ -14,9 +14,10 @@ from dataclasses import dataclass
 
 import torch
 
+from hri_bench.planning.derivatives import RewardKernels
 from hri_bench.planning.human_model import HumanModel, PlanContext
 from hri_bench.planning.lbfgs import lbfgs_minimize
-from hri_bench.planning.newton import positive_definite, value_grad_hessian
+from hri_bench.planning.newton import positive_definite
 from hri_bench.world.scenario import Scenario, Situation
 
 START_PLANS = ("warm", "keep", "left", "right", "brake")
@@ -37,8 +38,10 @@ class PlannerConfig:
     inner_tol: float = 1e-8  # every best response of a trial (ground-truth human's and models') uses these
     inner_max_iter: int = 50
     starts: tuple[str, ...] = ("warm", "left")
+    extra_start_max_iter: int | None = None  # iteration cap of every start but the first (None: outer_max_iter)
     steer_rate: float = 0.5
     brake_accel: float = -1.0
+    compile: bool = False  # hot kernels compiled ahead of time or eager: trial.build_setup switches planning.kernels
 
     def __post_init__(self) -> None:
         if self.horizon < 1:
@@ -49,9 +52,13 @@ class PlannerConfig:
         for name in ("outer_max_iter", "inner_max_iter", "memory"):
             if getattr(self, name) < 1:
                 raise ValueError(f"planner.{name} must be >= 1, got {getattr(self, name)}")
+        if self.extra_start_max_iter is not None and self.extra_start_max_iter < 0:
+            raise ValueError(f"planner.extra_start_max_iter must be >= 0 or null, got {self.extra_start_max_iter}")
         for name in ("steer_rate", "brake_accel", "outer_ftol"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f"planner.{name} must be a finite number, got {getattr(self, name)}")
+        if not isinstance(self.compile, bool):
+            raise ValueError(f"planner.compile must be true or false, got {self.compile!r}")
         if not self.starts:
             raise ValueError("planner.starts must list at least one start plan")
         for s in self.starts:
@@ -67,11 +74,7 @@ class PlanResult:
     start: torch.Tensor  # (B,) index into starts of the chosen plan
     converged: torch.Tensor  # (B,) bool: the chosen plan met the outer tolerance
     evaluations: int
-
-
-def shift(plan: torch.Tensor) -> torch.Tensor:
-    """Receding-horizon warm start: drop the executed first control, repeat the last one."""
-    return torch.cat([plan[:, 1:], plan[:, -1:]], dim=1)
+    warm_H: torch.Tensor  # (B, T, 2) the human's warm start at the next step, by the model (human_model.py)
 
 
 class NestedPlanner:
@@ -79,6 +82,7 @@ class NestedPlanner:
 
     def __init__(self, scenario: Scenario, cfg: PlannerConfig) -> None:
         self.scenario, self.cfg = scenario, cfg
+        self.kernels = RewardKernels(scenario.robot_reward, cfg.horizon)  # of the robot's reward
 
     def start_plans(self, sit: Situation, warm: torch.Tensor | None) -> torch.Tensor:
         """Start plans (B, K, T, 2), one per entry of cfg.starts."""
@@ -108,42 +112,39 @@ class NestedPlanner:
         h0 = dyn.constant_velocity_controls(sit.x_H, T) if warm_H is None else warm_H
         ctx = PlanContext(big, h0.repeat_interleave(K, dim=0).clone())
         trucks = big.truck_positions(T, dyn.dt)
+        theta, rk = reward.theta, self.kernels
 
-        def fg(x: torch.Tensor, idx: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-            u_R = x.view(-1, T, 2).detach().requires_grad_(True)
-            with torch.enable_grad():
-                u_H = model.predict(ctx, idx, u_R)
-                traj_H = dyn.rollout(big.x_H[idx], u_H)
-                val = reward(big.x_R[idx], u_R, traj_H[..., None, :2], trucks[idx])
-                (g,) = torch.autograd.grad(val.sum(), u_R)
-            return -val.detach(), -g.reshape(-1, 2 * T)
+        def fg(x: torch.Tensor, idx: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+            r = model.respond(ctx, idx, x.view(-1, T, 2))
+            val, g, g_H = rk.grads(x, big.x_R[idx], big.x_H[idx], r.u_H, trucks[idx], theta)
+            if r.pullback is not None:
+                g = g + r.pullback(g_H).reshape(-1, 2 * T)
+            return -val, -g, r.u_H  # the prediction rides along for the preconditioner
 
         x0 = starts.reshape(B * K, 2 * T)
         curvature = None
         if self.cfg.precondition:
-            # Curvature of -R_R in u_R with the human's plan held at its latest prediction: one batched
-            # autograd Hessian per iteration. It carries the stiff control-bound terms whose curvature
+            # Curvature of -R_R in u_R with the human's plan held at its prediction for the current iterate:
+            # one batched Hessian per iteration. It carries the stiff control-bound terms whose curvature
             # changes by e per 0.05 of control, which make plain L-BFGS take ~40 iterations.
-            def curvature(x: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
-                traj_H = dyn.rollout(big.x_H[idx], ctx.warm_H[idx])[..., None, :2]
+            def curvature(x: torch.Tensor, idx: torch.Tensor, u_H: torch.Tensor) -> torch.Tensor:
+                others = rk.others(big.x_H[idx], u_H)
+                _, _, hess = rk.vgh(x, big.x_R[idx], others, trucks[idx], theta)
+                return positive_definite(-hess, self.cfg.min_curvature)
 
-                def direct(xx: torch.Tensor, sub: torch.Tensor) -> torch.Tensor:
-                    return -reward(big.x_R[idx[sub]], xx.view(-1, T, 2), traj_H[sub], trucks[idx[sub]])
-
-                _, _, hess = value_grad_hessian(direct, x, torch.arange(x.shape[0]))
-                return positive_definite(hess, self.cfg.min_curvature)
-
+        c = self.cfg
+        extra = c.outer_max_iter if c.extra_start_max_iter is None else c.extra_start_max_iter
+        caps = torch.tensor([c.outer_max_iter] + [extra] * (K - 1)).repeat(B)  # member-major rows
         res = lbfgs_minimize(
-            fg, x0, gtol=self.cfg.outer_gtol, ftol=self.cfg.outer_ftol,
-            max_iter=self.cfg.outer_max_iter, memory=self.cfg.memory, initial_step=self.cfg.initial_step,
-            curvature=curvature,
+            fg, x0, gtol=c.outer_gtol, ftol=c.outer_ftol, max_iter=caps, memory=c.memory,
+            initial_step=c.initial_step, curvature=curvature,
         )
         value = (-res.f).view(B, K)
         best = value.argmax(dim=1)
         rows = torch.arange(B) * K + best
         u_R = res.x.view(B * K, T, 2)[rows]
-        with torch.no_grad():
-            u_H = model.predict(PlanContext(sit, ctx.warm_H[rows].clone()), torch.arange(B), u_R)
+        with torch.no_grad():  # from the call's warm start, as every solve of the call (human_model.py)
+            u_H, next_warm = model.predict_and_warm(PlanContext(sit, h0), torch.arange(B), u_R)
         return PlanResult(u_R, u_H.detach(), value[torch.arange(B), best], best, res.converged[rows],
-                          res.evaluations)
+                          res.evaluations, next_warm.detach())
 

@@ -1,10 +1,9 @@
-"""Batched Newton ascent with exact Hessians from one batched autograd call.
+"""Batched Newton ascent with exact Hessians from autograd, and the batched autograd Hessian itself.
 
-The Hessians of all b members come from a single backward pass: differentiate the batch *sum* of the
-objective once with create_graph (rows are independent, so the gradient of the sum is every member's own
-gradient), then take the Hessian rows in one more pass. ``torch.func`` costs ~75 ms per call on this CPU
-whatever the batch; this costs ~6 ms per call at small batches (autograd overhead) and ~35 us per member
-at thousands of members. Converged members leave the working set.
+`value_grad_hessian` takes the Hessians of all b members from one eager autograd graph (``torch.func``
+costs ~75 ms per call on this CPU whatever the batch; this ~6 ms at small batches and ~35 us per member at
+thousands). The planner passes Newton a compiled equivalent instead (planning/derivatives.py). Converged
+members leave the working set.
 """
 
 from __future__ import annotations
@@ -18,26 +17,20 @@ from hri_bench.planning.errors import PlannerDivergedError
 
 Objective = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]  # (u (b, n), idx (b,)) -> values (b,)
 
-
-REPLICATE_BELOW = 128  # rows; measured crossover of the two Hessian strategies on this CPU
+REPLICATE_BELOW = 128  # rows; measured crossover of the two eager Hessian strategies on this CPU
 
 
 def value_grad_hessian(f: Objective, u: torch.Tensor, idx: torch.Tensor) -> tuple[torch.Tensor, ...]:
     """Values (b,), gradients (b, n) and Hessians (b, n, n) of f at u, one autograd graph for the batch.
 
-    Small batches replicate the rows n times and take one double backward (the k-th replica's gradient
-    component k gives Hessian row k): ~30% less overhead than ``is_grads_batched``'s vmap, which wins
-    from ~128 rows on. Both give the same Hessian to the last bit.
+    The Hessians of all b members come from one double backward: differentiate the batch *sum* once with
+    create_graph (rows are independent, so its gradient is every member's own gradient), then take the
+    Hessian rows: `replicated_hessian` below REPLICATE_BELOW rows (~30% less overhead), ``is_grads_batched``
+    (vmap) from there on. Both give the same Hessian to the last bit.
     """
+    if u.shape[0] < REPLICATE_BELOW:
+        return replicated_hessian(f, u, idx)
     b, n = u.shape
-    if b < REPLICATE_BELOW:
-        ur = u.detach().repeat(n, 1).requires_grad_(True)  # replica k = rows k*b .. (k+1)*b - 1
-        with torch.enable_grad():
-            val = f(ur, idx.repeat(n))
-            (g,) = torch.autograd.grad(val.sum(), ur, create_graph=True)
-            pick = torch.eye(n, dtype=u.dtype).repeat_interleave(b, dim=0)
-            (h,) = torch.autograd.grad((g * pick).sum(), ur)
-        return val[:b].detach(), g[:b].detach(), h.view(n, b, n).transpose(0, 1).contiguous()
     u = u.detach().requires_grad_(True)
     with torch.enable_grad():
         val = f(u, idx)
@@ -45,6 +38,30 @@ def value_grad_hessian(f: Objective, u: torch.Tensor, idx: torch.Tensor) -> tupl
         eye = torch.eye(n, dtype=u.dtype).unsqueeze(1).expand(n, b, n)
         (h,) = torch.autograd.grad(g, u, grad_outputs=eye, is_grads_batched=True)
     return val.detach(), g.detach(), h.transpose(0, 1).detach()
+
+
+def replicated_hessian(f: Objective, u: torch.Tensor, idx: torch.Tensor) -> tuple[torch.Tensor, ...]:
+    """`value_grad_hessian` by replicating the rows n times: the k-th replica's gradient component k gives
+    Hessian row k, in one double backward (no vmap: it also traces to a plain graph)."""
+    b, n = u.shape
+    ur = u.detach().repeat(n, 1).requires_grad_(True)  # replica k = rows k*b .. (k+1)*b - 1
+    with torch.enable_grad():
+        val = f(ur, idx.repeat(n))
+        (g,) = torch.autograd.grad(val.sum(), ur, create_graph=True)
+        pick = torch.eye(n, dtype=u.dtype).repeat_interleave(b, dim=0)
+        (h,) = torch.autograd.grad((g * pick).sum(), ur)
+    return val[:b].detach(), g[:b].detach(), h.view(n, b, n).transpose(0, 1).contiguous()
+
+
+def hessian_rows(val: torch.Tensor, u: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Gradient (b, n) and Hessian (b, n, n) of val (b,) in u (b, n) by n plain backward passes.
+
+    The traceable form of `value_grad_hessian` (no replication, no vmap): the forward pass and its
+    transcendental functions are computed once and shared by the n second backward passes.
+    """
+    (g,) = torch.autograd.grad(val.sum(), u, create_graph=True)
+    rows = [torch.autograd.grad(g[:, k].sum(), u, retain_graph=True)[0] for k in range(u.shape[1])]
+    return g, torch.stack(rows, dim=1)
 
 
 def ascent_direction(g: torch.Tensor, h: torch.Tensor, min_curvature: float = 1e-6) -> torch.Tensor:
@@ -87,17 +104,25 @@ def newton_maximize(
     max_iter: int = 50,
     max_backtracks: int = 30,
     armijo: float = 1e-4,
+    vgh: Callable[[torch.Tensor, torch.Tensor], tuple[torch.Tensor, ...]] | None = None,
 ) -> NewtonResult:
-    """Maximise f independently for each of the B rows of u0, stopping each row at max|grad| < tol."""
+    """Maximise f independently for each of the B rows of u0, stopping each row at max|grad| < tol.
+
+    `vgh(u, idx)` gives f's values, gradients and Hessians (default: `value_grad_hessian` of f).
+    """
+    if vgh is None:
+        def vgh(u: torch.Tensor, idx: torch.Tensor) -> tuple[torch.Tensor, ...]:
+            return value_grad_hessian(f, u, idx)
+
     B, n = u0.shape
     u = u0.detach().clone()
     hess = torch.zeros(B, n, n, dtype=u.dtype)
     gnorm = torch.full((B,), float("inf"), dtype=u.dtype)
     converged = torch.zeros(B, dtype=torch.bool)
     active = torch.arange(B)
-    it = 0
-    for it in range(1, max_iter + 1):  # noqa: B007 - `it` is reported
-        val, g, h = value_grad_hessian(f, u[active], active)
+    val, g, h = vgh(u, active)
+    it = 1
+    while True:
         if not (torch.isfinite(val).all() and torch.isfinite(g).all()):
             raise PlannerDivergedError("best response diverged: non-finite reward or gradient of the human's plan")
         hess[active] = h
@@ -111,18 +136,31 @@ def newton_maximize(
         active, val, g, h = active[keep], val[keep], g[keep], h[keep]
         d = ascent_direction(g, h)
         slope = (g * d).sum(-1)
-        step = torch.ones(active.shape[0], dtype=u.dtype)
+        base = u[active]
+        # The full step is evaluated with its derivatives in one call: it is the next iterate wherever the
+        # Armijo test accepts it (the usual case), so no separate line-search evaluation is needed there.
+        trial = base + d
+        t_val, t_g, t_h = vgh(trial, active)
+        it += 1
         # Where the predicted gain is at rounding level, the full Newton step is taken: an Armijo test
         # there compares round-off and would shrink a step that is already converging quadratically.
-        pending = torch.nonzero(slope > 1e-12 * (1.0 + val.abs())).squeeze(-1)
-        base = u[active]
-        with torch.no_grad():
-            for _ in range(max_backtracks):
-                trial = base[pending] + step[pending, None] * d[pending]
-                ok = f(trial, active[pending]) >= val[pending] + armijo * step[pending] * slope[pending]
-                pending = pending[~ok]
-                if pending.numel() == 0:
-                    break
-                step[pending] *= 0.5
-        u[active] = base + step[:, None] * d
+        tested = slope > 1e-12 * (1.0 + val.abs())
+        ok = ~tested | (t_val >= val + armijo * slope)
+        bad = torch.nonzero(~ok).squeeze(-1)
+        if bad.numel():  # backtrack (halving, Armijo) on the rows that rejected the full step
+            step = torch.full((bad.numel(),), 0.5, dtype=u.dtype)
+            pending = torch.arange(bad.numel())
+            with torch.no_grad():
+                for _ in range(max_backtracks - 1):
+                    rows = bad[pending]
+                    pt = base[rows] + step[pending, None] * d[rows]
+                    passed = f(pt, active[rows]) >= val[rows] + armijo * step[pending] * slope[rows]
+                    pending = pending[~passed]
+                    if pending.numel() == 0:
+                        break
+                    step[pending] *= 0.5
+            trial[bad] = base[bad] + step[:, None] * d[bad]
+            t_val[bad], t_g[bad], t_h[bad] = vgh(trial[bad], active[bad])
+        u[active] = trial
+        val, g, h = t_val, t_g, t_h
     return NewtonResult(u, hess, gnorm, converged, it)
