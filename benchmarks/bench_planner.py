@@ -1,24 +1,30 @@
-"""Throughput of the batched nested planner, against a naive one-scenario-at-a-time SciPy planner.
+"""Throughput of the batched nested planner, compiled and eager, against a naive one-scenario-at-a-time SciPy planner.
 
-What is measured (one torch thread):
+What is measured (one torch thread, CPU time ``time.process_time``; wall time too):
 
-1. Batched planner: scenario-plan-steps per CPU-second (``time.process_time``; wall time too) for each
-   batch size B. A plan step is one ``NestedPlanner.plan`` call for the batch at the configured
-   tolerances. The regime is the receding-horizon one the planner runs in: a batch of situations is first
-   driven for ``--warmup-steps`` receding-horizon steps (plan with the default planner, the ground-truth
-   human responds, both cars step, warm starts shift), then each planner setting is timed on a few
-   warm-started plan steps from that common state (the world advances between timed steps, untimed).
-   The warm-up runs once at the largest B; smaller batches are its first B members (members of a batch
-   are solved independently, so a member's problem does not depend on B). Two settings: the config
-   default (multi-start, ``conf/planner/nested.yaml`` starts) and single start (``starts=("warm",)``).
-2. Naive baseline: ``scipy.optimize.minimize(method="L-BFGS-B")`` over torch autograd, one scenario at a
-   time, single start "warm", on the first few members of the same warmed-up state (the same problems
-   as the batched planners' first timed step). Each outer evaluation solves the human's best response
-   with SciPy L-BFGS-B and takes the implicit gradient from ``torch.autograd.functional.hessian`` of R_H
-   in (u_H, u_R).
-3. Mean outer evaluations per member, ``res.evaluations / (B * n_starts)``.
+1. Batched planner: scenario-plan-steps per CPU-second for each batch size B. A plan step is one
+   ``NestedPlanner.plan`` call for the batch at the configured tolerances. The regime is the receding-horizon
+   one the planner runs in: a batch of situations is first driven for ``--warmup-steps`` receding-horizon
+   steps (plan with the default planner, the ground-truth human responds, both cars step, warm starts
+   shift), then each planner setting is timed on a few warm-started plan steps from that common state (the
+   world advances between timed steps, untimed). The warm-up runs once at the largest B; smaller batches
+   are its first B members (members of a batch are solved independently). Four settings: the config default
+   (multi-start, ``conf/planner/nested.yaml``) and a single start (``starts=("warm",)``), each compiled
+   (``planner.compile=true``, kernels from AOTInductor, planning/kernels.py) and eager (the same algorithm
+   in plain PyTorch: today's planner without compilation).
+2. Compile cost: the kernel cache starts empty (a temporary directory unless ``--kernel-cache`` names one),
+   so the warm-up's first plan call compiles every kernel it uses; its CPU time (this process and the
+   compiler's child processes) and wall time are reported apart ("cold"); every timed call is warm.
+3. Naive baseline: ``scipy.optimize.minimize(method="L-BFGS-B")`` over torch autograd, one scenario at a
+   time, single start "warm", on the first few members of the same warmed-up state (the same problems as the
+   batched planners' first timed step). Each outer evaluation solves the human's best response with SciPy
+   L-BFGS-B from the planning call's warm start (the warm-start rule of planning/human_model.py) and takes the
+   implicit gradient from ``torch.autograd.functional.hessian`` of R_H in (u_H, u_R).
+4. Mean outer evaluations per member, ``res.evaluations / (B * n_starts)``.
 
-Run ``python benchmarks/bench_planner.py --quick`` for B = 1, 16 only; the default is B = 1, 16, 256, 1024.
+Targets (issue "planner speed"): the default planner >= 100 steps/CPU-s at B=50 (the rows of one 50-episode
+trial); a single start >= 300 at B=256 and >= 1000 at B=1024.
+Run ``python benchmarks/bench_planner.py --quick`` for B = 1, 16, 50 only; the default is B = 1, 16, 50, 256, 1024.
 """
 
 from __future__ import annotations
@@ -39,7 +45,9 @@ import json  # noqa: E402
 import math  # noqa: E402
 import platform  # noqa: E402
 import pstats  # noqa: E402
+import resource  # noqa: E402
 import sys  # noqa: E402
+import tempfile  # noqa: E402
 import time  # noqa: E402
 from dataclasses import dataclass, replace  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -51,8 +59,9 @@ import torch  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
 
 from hri_bench.humans.default import DefaultHuman  # noqa: E402
-from hri_bench.planning.nested import NestedPlanner, PlannerConfig, shift  # noqa: E402
-from hri_bench.world.dynamics import DTYPE  # noqa: E402
+from hri_bench.planning import kernels  # noqa: E402
+from hri_bench.planning.nested import NestedPlanner, PlannerConfig  # noqa: E402
+from hri_bench.world.dynamics import DTYPE, shift  # noqa: E402
 from hri_bench.world.scenario import Scenario, Situation  # noqa: E402
 
 torch.set_num_threads(1)
@@ -64,8 +73,8 @@ except ImportError:  # pragma: no cover - threadpoolctl is optional
     threadpool_info = None
 
 ROOT = Path(__file__).resolve().parents[1]
-TARGETS = {16: 50.0, 256: 300.0, 1024: 1000.0}  # steps / s the issue asks for
-SETTINGS = ("multi", "single")  # config default (multi-start) and single start "warm"
+TARGETS = {("multi", 50): 100.0, ("single", 256): 300.0, ("single", 1024): 1000.0}  # steps / CPU-s the issue asks
+SETTINGS = ("compiled-multi", "compiled-single", "eager-multi", "eager-single")  # compile x (default starts, warm)
 INNER_FTOL = 0.0  # SciPy L-BFGS-B accepts factr = 0: the inner solve then stops on gtol (or a failed search)
 INNER_MAXITER = 1000  # quasi-Newton needs more iterations than the batched planner's Newton (inner_max_iter)
 
@@ -74,9 +83,9 @@ INNER_MAXITER = 1000  # quasi-Newton needs more iterations than the batched plan
 def load_world() -> tuple[Scenario, DefaultHuman, PlannerConfig]:
     sc = OmegaConf.to_container(OmegaConf.load(ROOT / "conf/scenario/merge.yaml"))
     hc = OmegaConf.to_container(OmegaConf.load(ROOT / "conf/human/default.yaml"))
-    pc = OmegaConf.to_container(OmegaConf.load(ROOT / "conf/planner/nested.yaml"))
+    pc = OmegaConf.to_container(OmegaConf.load(ROOT / "conf/planner/nested.yaml"), resolve=True)
     pc["starts"] = tuple(pc["starts"])
-    cfg = PlannerConfig(**pc)
+    cfg = PlannerConfig(**{**pc, "compile": True})
     scen = Scenario.from_config(sc)
     # As hri_bench.trial.build_setup does: the human's best response uses the planner's inner tolerances.
     human = DefaultHuman(scen, hc, inner_tol=cfg.inner_tol, inner_max_iter=cfg.inner_max_iter)
@@ -84,7 +93,16 @@ def load_world() -> tuple[Scenario, DefaultHuman, PlannerConfig]:
 
 
 def planner_for(scen: Scenario, cfg: PlannerConfig, setting: str) -> NestedPlanner:
-    return NestedPlanner(scen, cfg if setting == "multi" else replace(cfg, starts=("warm",)))
+    """The planner of a setting `<compiled|eager>-<multi|single>` (planner.compile is switched by `timed`)."""
+    mode, starts = setting.split("-")
+    cfg = replace(cfg, compile=mode == "compiled")
+    return NestedPlanner(scen, cfg if starts == "multi" else replace(cfg, starts=("warm",)))
+
+
+def children_cpu() -> float:
+    """CPU seconds of this process's finished children (the C++ compiler runs there)."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 @dataclass
@@ -108,7 +126,7 @@ def advance(scen: Scenario, human: DefaultHuman, st: State, res) -> State:
     dyn = scen.dynamics
     u_H = human.act(st.sit, res.u_R, st.human_warm).detach()
     x_R, x_H = dyn.step(st.sit.x_R, res.u_R[:, 0]), dyn.step(st.sit.x_H, u_H[:, 0])
-    return State(st.sit.advance(x_R, x_H, dyn.dt), shift(res.u_R), shift(res.u_H), shift(u_H))
+    return State(st.sit.advance(x_R, x_H, dyn.dt), shift(res.u_R), res.warm_H, shift(u_H))
 
 
 def warm_up(scen: Scenario, human: DefaultHuman, planner: NestedPlanner, B: int, steps: int,
@@ -117,11 +135,12 @@ def warm_up(scen: Scenario, human: DefaultHuman, planner: NestedPlanner, B: int,
     st = State(sit, None, None, scen.dynamics.constant_velocity_controls(sit.x_H, human.horizon))
     times = []
     model = human.true_model()
-    for _ in range(steps):
-        t0 = time.process_time()
-        res = planner.plan(st.sit, model, st.warm_R, st.warm_H)
-        st = advance(scen, human, st, res)
-        times.append(time.process_time() - t0)
+    with kernels.compiled(planner.cfg.compile):
+        for _ in range(steps):
+            t0 = time.process_time()
+            res = planner.plan(st.sit, model, st.warm_R, st.warm_H)
+            st = advance(scen, human, st, res)
+            times.append(time.process_time() - t0)
     return st, times
 
 
@@ -132,19 +151,20 @@ def time_batched(scen: Scenario, human: DefaultHuman, planner: NestedPlanner, st
     model = human.true_model()
     cpu, wall, evals, values = [], [], [], []
     first_value = None
-    for k in range(steps):
-        gc.collect()
-        c0, w0 = time.process_time(), time.perf_counter()
-        res = planner.plan(st.sit, model, st.warm_R, st.warm_H)
-        c1, w1 = time.process_time(), time.perf_counter()
-        cpu.append(c1 - c0)
-        wall.append(w1 - w0)
-        evals.append(res.evaluations / (B * K))
-        values.append(float(res.value.mean()))
-        if k == 0:
-            first_value = res.value.clone()
-        if k + 1 < steps:
-            st = advance(scen, human, st, res)
+    with kernels.compiled(planner.cfg.compile):
+        for k in range(steps):
+            gc.collect()
+            c0, w0 = time.process_time(), time.perf_counter()
+            res = planner.plan(st.sit, model, st.warm_R, st.warm_H)
+            c1, w1 = time.process_time(), time.perf_counter()
+            cpu.append(c1 - c0)
+            wall.append(w1 - w0)
+            evals.append(res.evaluations / (B * K))
+            values.append(float(res.value.mean()))
+            if k == 0:
+                first_value = res.value.clone()
+            if k + 1 < steps:
+                st = advance(scen, human, st, res)
     cpu_s, wall_s = sum(cpu), sum(wall)
     return {
         "B": B, "n_starts": K, "steps_timed": steps,
@@ -194,8 +214,7 @@ class NaivePlanner:
                 "gtol": self.cfg.inner_tol, "ftol": INNER_FTOL, "maxiter": INNER_MAXITER, "maxcor": 10})
             self.inner_log.append({"nit": int(r.nit), "nfev": int(r.nfev), "grad": float(np.abs(r.jac).max()),
                                    "success": bool(r.success), "message": str(r.message)})
-            inner_warm[:] = r.x
-            return r.x
+            return r.x  # every solve starts from the call's warm start (planning/human_model.py)
 
         def outer(z: np.ndarray) -> tuple[float, np.ndarray]:
             u_R = torch.tensor(z, dtype=DTYPE)
@@ -268,7 +287,7 @@ def profile_once(scen: Scenario, human: DefaultHuman, planner: NestedPlanner, st
 def default_steps(B: int, quick: bool) -> int:
     if quick:
         return 2 if B <= 1 else 1
-    return 5 if B <= 1 else 3 if B <= 16 else 2 if B <= 256 else 1
+    return 5 if B <= 1 else 3 if B <= 50 else 2 if B <= 256 else 1
 
 
 def fmt(x: float | None, spec: str = ".2f") -> str:
@@ -278,46 +297,64 @@ def fmt(x: float | None, spec: str = ".2f") -> str:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--batch-sizes", type=int, nargs="+", default=None,
-                    help="batch sizes B (default 1 16 256 1024; with --quick 1 16)")
-    ap.add_argument("--quick", action="store_true", help="B = 1, 16 only, fewer timed steps and naive scenarios")
+                    help="batch sizes B (default 1 16 50 256 1024; with --quick 1 16 50)")
+    ap.add_argument("--quick", action="store_true", help="B = 1, 16, 50 only, fewer timed steps and naive scenarios")
     ap.add_argument("--steps", type=int, default=None,
-                    help="timed plan steps per (setting, B) (default: 5/3/2/1 for B<=1/16/256/larger; quick 2/1)")
+                    help="timed plan steps per (setting, B) (default: 5/3/2/1 for B<=1/50/256/larger; quick 2/1)")
     ap.add_argument("--warmup-steps", type=int, default=2, help="receding-horizon steps before timing")
     ap.add_argument("--naive-scenarios", type=int, default=None, help="scenarios for the naive baseline (6; quick 4)")
     ap.add_argument("--settings", nargs="+", choices=SETTINGS, default=list(SETTINGS))
+    ap.add_argument("--eager-max-batch", type=int, default=1024, help="time the eager settings up to this B only")
+    ap.add_argument("--kernel-cache", type=Path, default=None,
+                    help="compiled-kernel cache (default: a fresh temporary one, so the compile cost is measured)")
     ap.add_argument("--profile-batch", type=int, default=0,
                     help="if > 0, cProfile one default-planner plan call at this B (<= max B) and print it")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks/results/planner.json")
     args = ap.parse_args(argv)
 
-    sizes = sorted(set(args.batch_sizes or ([1, 16] if args.quick else [1, 16, 256, 1024])))
+    sizes = sorted(set(args.batch_sizes or ([1, 16, 50] if args.quick else [1, 16, 50, 256, 1024])))
     n_naive = args.naive_scenarios or (4 if args.quick else 6)
     n_naive = min(n_naive, max(sizes))
+    cache = args.kernel_cache or Path(tempfile.mkdtemp(prefix="bench_kernels_"))
+    kernels.configure(False, cache)
     scen, human, cfg = load_world()
     planners = {s: planner_for(scen, cfg, s) for s in args.settings}
     load0 = os.getloadavg()
     t_start = time.perf_counter()
     print(f"torch {torch.__version__} threads={torch.get_num_threads()}  scipy {scipy.__version__}  "
-          f"python {platform.python_version()}  cpus={os.cpu_count()}  loadavg={load0[0]:.2f}")
-    print(f"planner: starts={list(cfg.starts)} outer_gtol={cfg.outer_gtol} outer_ftol={cfg.outer_ftol} "
-          f"outer_max_iter={cfg.outer_max_iter} memory={cfg.memory} precondition={cfg.precondition} "
-          f"inner_tol={cfg.inner_tol} inner_max_iter={cfg.inner_max_iter}")
+          f"python {platform.python_version()}  cpus={os.cpu_count()}  loadavg={load0[0]:.2f}  kernels={cache}")
+    print(f"planner: starts={list(cfg.starts)} extra_start_max_iter={cfg.extra_start_max_iter} "
+          f"outer_gtol={cfg.outer_gtol} outer_ftol={cfg.outer_ftol} outer_max_iter={cfg.outer_max_iter} "
+          f"memory={cfg.memory} precondition={cfg.precondition} inner_tol={cfg.inner_tol} "
+          f"inner_max_iter={cfg.inner_max_iter}")
+
+    # Compile cost: the first compiled plan call at a small and at a large batch (both Hessian schemes).
+    cold_sizes = sorted({min(sizes), max(sizes)})
+    c0, w0, k0 = time.process_time(), time.perf_counter(), children_cpu()
+    for B in cold_sizes:
+        warm_up(scen, human, planner_for(scen, cfg, "compiled-multi"), B, 1, args.seed)
+    cold = {"cpu_s": time.process_time() - c0, "compiler_cpu_s": children_cpu() - k0,
+            "wall_s": time.perf_counter() - w0, "batch_sizes": cold_sizes}
+    print(f"cold compile (empty kernel cache, one plan step at B={cold_sizes}): CPU {cold['cpu_s']:.1f} s here + "
+          f"{cold['compiler_cpu_s']:.1f} s in the C++ compiler, wall {cold['wall_s']:.1f} s", flush=True)
 
     # Warm-up once at the largest B with the default planner; smaller batches are its first members.
     t0 = time.perf_counter()
-    state, warm_cpu = warm_up(scen, human, planner_for(scen, cfg, "multi"), max(sizes), args.warmup_steps,
+    state, warm_cpu = warm_up(scen, human, planner_for(scen, cfg, "compiled-multi"), max(sizes), args.warmup_steps,
                               args.seed)
-    print(f"warm-up: {args.warmup_steps} receding-horizon steps at B={max(sizes)} (default planner): "
+    print(f"warm-up: {args.warmup_steps} receding-horizon steps at B={max(sizes)} (default planner, compiled): "
           f"CPU {sum(warm_cpu):.1f} s, wall {time.perf_counter() - t0:.1f} s", flush=True)
 
     batched: dict[str, dict[int, dict]] = {s: {} for s in args.settings}
     for B in sizes:
         steps = args.steps or default_steps(B, args.quick)
         for s in args.settings:
+            if s.startswith("eager") and B > args.eager_max_batch:
+                continue
             r = time_batched(scen, human, planners[s], state.head(B), steps)
             batched[s][B] = r
-            print(f"  {s:6s} B={B:5d}: {steps} step(s) timed, {r['cpu_s_per_step']:.2f} CPU-s/step, "
+            print(f"  {s:16s} B={B:5d}: {steps} step(s) timed, {r['cpu_s_per_step']:.3f} CPU-s/step, "
                   f"{r['steps_per_cpu_s']:.2f} steps/CPU-s, {r['mean_evaluations_per_member']:.1f} evals/member",
                   flush=True)
 
@@ -339,30 +376,37 @@ def main(argv: list[str] | None = None) -> None:
     profile_text = None
     if args.profile_batch > 0:
         pb = min(args.profile_batch, max(sizes))
-        profile_text = profile_once(scen, human, planners.get("multi") or planner_for(scen, cfg, "multi"),
-                                    state.head(pb))
+        with kernels.compiled(True):
+            profile_text = profile_once(scen, human, planners.get("compiled-multi")
+                                        or planner_for(scen, cfg, "compiled-multi"), state.head(pb))
 
     # ------------------------------------------------------------------------------------ report
     print()
-    print("Throughput, scenario-plan-steps per second (one thread). Targets are the issue's, for B=16/256/1024.")
-    hdr = (f"{'planner':<22}{'B':>6}{'timed':>7}{'CPU s/step':>12}{'wall s/step':>13}{'steps/CPU-s':>13}"
-           f"{'steps/wall-s':>14}{'evals/member':>14}{'target':>8}{'x target':>10}{'x naive':>9}")
+    print("Throughput, scenario-plan-steps per CPU-second (one thread); x eager = the same setting without compilation.")
+    hdr = (f"{'planner':<18}{'B':>6}{'timed':>7}{'CPU s/step':>12}{'wall s/step':>13}{'steps/CPU-s':>13}"
+           f"{'evals/member':>14}{'target':>8}{'met':>5}{'x eager':>9}{'x naive':>9}")
     print(hdr)
     print("-" * len(hdr))
-    label = {"multi": f"batched {'+'.join(cfg.starts)}", "single": "batched warm"}
     for s in args.settings:
         for B, r in batched[s].items():
-            tgt = TARGETS.get(B)
-            print(f"{label[s]:<22}{B:>6}{r['steps_timed']:>7}{r['cpu_s_per_step']:>12.3f}{r['wall_s_per_step']:>13.3f}"
-                  f"{r['steps_per_cpu_s']:>13.3f}{r['steps_per_wall_s']:>14.3f}"
-                  f"{r['mean_evaluations_per_member']:>14.1f}{fmt(tgt, '.0f'):>8}"
-                  f"{fmt(None if tgt is None else r['steps_per_cpu_s'] / tgt, '.4f'):>10}"
-                  f"{r['steps_per_cpu_s'] / naive['steps_per_cpu_s']:>9.2f}")
+            mode, starts = s.split("-")
+            tgt = TARGETS.get((starts, B))
+            eager = batched.get(f"eager-{starts}", {}).get(B)
+            r["x_eager"] = None if eager is None or mode == "eager" else r["steps_per_cpu_s"] / eager["steps_per_cpu_s"]
             r["ratio_vs_naive_cpu"] = r["steps_per_cpu_s"] / naive["steps_per_cpu_s"]
             r["target_steps_per_s"] = tgt
-    print(f"{'naive scipy (warm)':<22}{1:>6}{n_naive:>7}{naive['cpu_s_per_step']:>12.3f}{naive['wall_s_per_step']:>13.3f}"
-          f"{naive['steps_per_cpu_s']:>13.3f}{naive['steps_per_wall_s']:>14.3f}"
-          f"{naive['mean_evaluations_per_member']:>14.1f}{'-':>8}{'-':>10}{1.0:>9.2f}")
+            met = "-" if tgt is None else ("yes" if r["steps_per_cpu_s"] >= tgt else "no")
+            print(f"{s:<18}{B:>6}{r['steps_timed']:>7}{r['cpu_s_per_step']:>12.3f}{r['wall_s_per_step']:>13.3f}"
+                  f"{r['steps_per_cpu_s']:>13.2f}{r['mean_evaluations_per_member']:>14.1f}{fmt(tgt, '.0f'):>8}"
+                  f"{met:>5}{fmt(r['x_eager'], '.1f'):>9}{r['ratio_vs_naive_cpu']:>9.1f}")
+    print(f"{'naive scipy (warm)':<18}{1:>6}{n_naive:>7}{naive['cpu_s_per_step']:>12.3f}{naive['wall_s_per_step']:>13.3f}"
+          f"{naive['steps_per_cpu_s']:>13.2f}{naive['mean_evaluations_per_member']:>14.1f}{'-':>8}{'-':>5}{'-':>9}"
+          f"{1.0:>9.1f}")
+    multi_cost = {B: batched["compiled-single"][B]["steps_per_cpu_s"] / r["steps_per_cpu_s"]
+                  for B, r in batched.get("compiled-multi", {}).items() if B in batched.get("compiled-single", {})}
+    if multi_cost:
+        print("  multi-start cost, CPU per step relative to a single start (compiled): "
+              + ", ".join(f"B={B}: {v:.2f}x" for B, v in multi_cost.items()))
     print("  timed = plan steps timed (naive: scenarios, one plan step each); evals/member = res.evaluations /"
           " (B * n_starts), naive: outer nfev.")
     inner = naive["inner"]
@@ -376,14 +420,14 @@ def main(argv: list[str] | None = None) -> None:
           f"{[f'{g:.1e}' for g in naive['outer_final_grad']]}, messages: {sorted(set(naive['outer_messages']))}")
     print()
     print(f"Robot objective (res.value) on the same {n_naive} problems (first timed step):")
-    print(f"  naive   : {[round(v, 6) for v in naive['values']]}")
+    print(f"  naive           : {[round(v, 6) for v in naive['values']]}")
     for s in args.settings:
         c = check[s]
-        print(f"  {label[s]:<8}: {[round(v, 6) for v in c['batched_values']]}  mean|diff| {c['mean_abs_diff']:.3e}"
+        print(f"  {s:<16}: {[round(v, 6) for v in c['batched_values']]}  mean|diff| {c['mean_abs_diff']:.3e}"
               f"  max|diff| {c['max_abs_diff']:.3e}  mean(batched - naive) {c['mean_batched_minus_naive']:+.3e}")
     if profile_text is not None:
         print()
-        print(f"cProfile of one default-planner plan call at B={min(args.profile_batch, max(sizes))}:")
+        print(f"cProfile of one default-planner plan call (compiled) at B={min(args.profile_batch, max(sizes))}:")
         print(profile_text)
 
     load1 = os.getloadavg()
@@ -400,10 +444,12 @@ def main(argv: list[str] | None = None) -> None:
                         "cpu_count": os.cpu_count(), "loadavg_start": load0, "loadavg_end": load1,
                         "blas_threads": None if threadpool_info is None else
                         [(d.get("internal_api"), d.get("num_threads")) for d in threadpool_info()],
-                        "argv": sys.argv[1:]},
+                        "argv": sys.argv[1:], "kernel_isa": kernels.machine()},
         "planner_config": {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(cfg).items()},
+        "cold_compile": cold,
         "warmup": {"steps": args.warmup_steps, "B": max(sizes), "cpu_s": warm_cpu, "seed": args.seed},
-        "targets_steps_per_s": TARGETS,
+        "targets_steps_per_s": {f"{k[0]}@{k[1]}": v for k, v in TARGETS.items()},
+        "multi_start_cost": {str(B): v for B, v in multi_cost.items()},
         "batched": {s: {str(B): r for B, r in v.items()} for s, v in batched.items()},
         "naive": {**naive, "inner_ftol": INNER_FTOL, "inner_maxiter": INNER_MAXITER},
         "value_check": check,
