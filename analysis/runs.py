@@ -1,17 +1,24 @@
-"""MLflow runs -> one pandas DataFrame with a row per trial (identity columns, then its metrics).
+"""MLflow runs -> one pandas DataFrame with a row per trial (identity columns, then its metrics, then its
+per-episode rewards), beside the long table of its per-episode measures and its params.
 
 A sweep's trials are the runs its latest parent run lists (`trial.<hash>` tags): the ones it ran and
 the ones a resumed sweep skipped because an earlier run had finished them. Only FINISHED runs count.
+The same frames come from an export of the store (analysis/export.py), so every figure works on either.
 """
 
 from __future__ import annotations
 
+import json
+import tempfile
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import pandas as pd
 
 IDENTITY = ["learner", "human", "train_human", "scenario", "n_samples", "seed", "sweep", "scale", "trial_hash"]
 COLUMNS = ["run_id", "status", *IDENTITY]
+EPISODE_REWARDS = "episode_rewards"  # frame column: each trial's test rewards, a tuple in episode order
+EPISODES_FILE = "episodes.json"  # a trial's artifact: measure -> one value per test episode (hri_bench/trial.py)
 
 
 def tidy(raw: pd.DataFrame) -> pd.DataFrame:
@@ -28,17 +35,47 @@ def tidy(raw: pd.DataFrame) -> pd.DataFrame:
     return pd.concat([out, metrics], axis=1).reset_index(drop=True)
 
 
+def episode_table(uri: str, run_ids: list[str]) -> pd.DataFrame:
+    """Long table (run_id, episode, measures...) from each run's episodes.json artifact."""
+    from hri_bench import tracking
+
+    parts = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for run_id in run_ids:
+            where = Path(tmp, run_id)
+            where.mkdir()
+            path = tracking.download_artifact(uri, run_id, EPISODES_FILE, where)
+            table = pd.DataFrame(json.loads(path.read_text()))
+            parts.append(table.rename_axis("episode").reset_index().assign(run_id=run_id))
+    if not parts:
+        return pd.DataFrame(columns=["run_id", "episode", "reward"])
+    long = pd.concat(parts, ignore_index=True)
+    return long[["run_id", "episode", *[c for c in long.columns if c not in ("run_id", "episode")]]]
+
+
+def with_episode_rewards(frame: pd.DataFrame, episodes: pd.DataFrame) -> pd.DataFrame:
+    """The frame with column EPISODE_REWARDS: each trial's per-episode rewards (a tuple, episode order)."""
+    rewards = episodes.sort_values(["run_id", "episode"]).groupby("run_id")["reward"].agg(tuple)
+    missing = sorted(set(frame["run_id"]) - set(rewards.index))
+    if missing:
+        raise ValueError(f"run(s) without per-episode rewards ({EPISODES_FILE}): {', '.join(missing)}")
+    return frame.assign(**{EPISODE_REWARDS: frame["run_id"].map(rewards)})
+
+
 @dataclass
 class SweepRuns:
-    """The trials of a sweep's latest parent run at one scale."""
+    """The trials of a sweep's latest parent run at one scale (from the store, or from an export)."""
 
     name: str
     scale: str
     parent_id: str | None = None
     parent_status: str | None = None
     overrides: list[str] = field(default_factory=list)
-    frame: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=COLUMNS))
+    frame: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=[*COLUMNS, EPISODE_REWARDS]))
     unfinished: int = 0  # listed trials whose run is not FINISHED (failed, killed, running)
+    episodes: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=["run_id", "episode", "reward"]))
+    params: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=["run_id"]))  # run_id, params.<key>...
+    source: str = "store"  # or the export directory the sweep was read from
 
     @property
     def complete(self) -> bool:
@@ -52,7 +89,13 @@ def load_sweep(uri: str, experiment: str, name: str, scale: str) -> SweepRuns:
     parent = tracking.latest_sweep(uri, experiment, name, scale)
     if parent is None:
         return SweepRuns(name, scale)
-    frame = tidy(tracking.runs_frame(uri, sorted(set(tracking.sweep_members(parent).values()))))
+    raw = tracking.runs_frame(uri, sorted(set(tracking.sweep_members(parent).values())))
+    frame = tidy(raw)
     finished = frame[frame["status"] == "FINISHED"].reset_index(drop=True)
+    episodes = episode_table(uri, finished["run_id"].tolist())
+    params = raw[["run_id", *sorted(c for c in raw.columns if c.startswith("params."))]] if not raw.empty else \
+        pd.DataFrame(columns=["run_id"])
+    params = params[params["run_id"].isin(finished["run_id"])].reset_index(drop=True)
     overrides = parent.params.get("sweep.overrides", "").split()
-    return SweepRuns(name, scale, parent.run_id, parent.status, overrides, finished, len(frame) - len(finished))
+    return SweepRuns(name, scale, parent.run_id, parent.status, overrides, with_episode_rewards(finished, episodes),
+                     len(frame) - len(finished), episodes, params)

@@ -19,7 +19,7 @@ _COLOURS = ["#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#
 PALETTE = {LEARNERS[k]: c for k, c in zip(LEARNERS, _COLOURS, strict=True)}
 
 SAMPLES = "samples of interaction (executed time steps)"
-REWARD = "test reward (mean, 95% CI over seeds)"
+REWARD = "test reward (mean, 95% CI over seeds × episodes)"
 
 
 def learner_label(name: str) -> str:

@@ -234,6 +234,11 @@ def latest_sweep(uri: str, experiment: str, sweep: str, scale: str | None) -> Ru
     return found[0] if found else None
 
 
+def sweep_parents(uri: str, experiment: str) -> list[RunInfo]:
+    """Every sweep parent run of the experiment (tagged hri_bench.kind=sweep), latest first."""
+    return _search(uri, experiment, "tags.`hri_bench.kind` = 'sweep'", max_results=50_000)
+
+
 def runs_frame(uri: str, run_ids: list[str]) -> pd.DataFrame:
     """mlflow.search_runs' DataFrame (columns run_id, status, start_time, params.*, metrics.*, tags.*) of these runs."""
     import pandas as pd

@@ -14,7 +14,7 @@ from omegaconf import OmegaConf
 from analysis import figures, panels, runner
 from analysis.__main__ import main as analysis_main
 from analysis.runs import SweepRuns, tidy
-from analysis.stats import summarize, t_interval
+from analysis.stats import summarize
 from analysis.trajectories import TrialEpisodes
 from hri_bench.world.scenario import Scenario
 
@@ -24,18 +24,19 @@ SCENARIO = Scenario.from_config(SCENARIO_CFG)
 
 
 def synthetic_trials(learners=("tom", "mb_i", "mb_n"), humans=("default",), sizes=(0, 100, 200), seeds=5,
-                     train_human="default") -> pd.DataFrame:
-    """A row per trial as analysis.runs.tidy returns them; the reward grows with n_samples for ToM."""
+                     train_human="default", episodes=4) -> pd.DataFrame:
+    """A row per trial as analysis.runs.load_sweep returns them; the reward grows with n_samples for ToM."""
     rng = np.random.default_rng(0)
     rows = []
     for h in humans:
         for i, learner in enumerate(learners):
             for n in sizes:
                 for seed in range(seeds):
+                    rewards = -40 + i + n / 50 * (learner == "tom") + rng.normal() + rng.normal(0, 2, episodes)
                     rows.append({"run_id": f"{learner}-{h}-{n}-{seed}", "status": "FINISHED", "learner": learner,
                                  "human": h, "train_human": train_human, "scenario": "merge", "n_samples": n,
-                                 "seed": seed, "test_reward": -40 + i + n / 50 * (learner == "tom") + rng.normal(),
-                                 "merge_front_rate": rng.uniform()})
+                                 "seed": seed, "test_reward": rewards.mean(), "merge_front_rate": rng.uniform(),
+                                 "episode_rewards": tuple(rewards)})
     return pd.DataFrame(rows)
 
 
@@ -57,22 +58,34 @@ def synthetic_episodes(run_id: str, n: int = 3, steps: int = 20, horizon: int = 
 
 # --- statistics -----------------------------------------------------------------------------------------------
 
-def test_t_interval_is_the_students_t_interval_of_the_mean():
-    lo, hi = t_interval([1.0, 2.0, 3.0])
-    assert (lo + hi) / 2 == pytest.approx(2.0)
-    assert (hi - lo) / 2 == pytest.approx(4.302653 / math.sqrt(3), rel=1e-5)  # t(0.975, 2) * s / sqrt(n), s = 1
-    assert t_interval([5.0]) == (5.0, 5.0)  # one seed: no spread to show
-    assert t_interval([1.0, float("nan"), 3.0]) == t_interval([1.0, 3.0])
-
-
-def test_summarize_gives_mean_and_ci_over_seeds_per_group():
+def test_summarize_gives_mean_and_ci_over_seeds_and_episodes_per_group():
     table = summarize(synthetic_trials(), ["learner", "n_samples"])
-    assert len(table) == 3 * 3 and set(table["n"]) == {5}
+    assert len(table) == 3 * 3 and set(table["seeds"]) == {5} and set(table["episodes"]) == {4}
     assert (table["ci_low"] < table["mean"]).all() and (table["mean"] < table["ci_high"]).all()
     tom = table[table["learner"] == "tom"].sort_values("n_samples")["mean"].to_numpy()
     assert tom[-1] - tom[0] == pytest.approx(4.0, abs=1.5)
     with pytest.raises(KeyError, match="no column 'reward'"):
         summarize(synthetic_trials(), ["learner"], value="reward")
+
+
+def test_one_seed_gives_a_mean_but_no_interval():
+    table = summarize(synthetic_trials(("tom",), sizes=(0,), seeds=1), ["learner"])
+    assert table["seeds"].tolist() == [1] and np.isfinite(table["mean"]).all()
+    assert table[["ci_low", "ci_high"]].isna().all().all()
+
+
+def test_a_curve_draws_no_band_from_one_seed_and_says_so():
+    import matplotlib.pyplot as plt
+
+    from analysis import curves
+
+    for seeds, note in ((1, ["one seed: no interval"]), (5, [])):
+        fig, ax = plt.subplots()
+        curves.reward_curve(ax, synthetic_trials(("tom", "mb_i"), seeds=seeds))
+        bands = [p for c in ax.collections for p in c.get_paths() if len(p.vertices)]
+        assert [t.get_text() for t in ax.texts] == note
+        assert len(bands) == (0 if seeds == 1 else 2)  # one band per learner
+        plt.close(fig)
 
 
 def test_tidy_turns_mlflow_columns_into_a_row_per_trial():
@@ -149,6 +162,7 @@ def _store_a_sweep(uri: str, monkeypatch) -> str:
         with tracking.trial_run(uri, "hri_bench", f"{learner} | default | n=200 | seed=0", tags) as log:
             tracking.note_trial(uri, learner, log.run_id)
             log.metrics({"test_reward": reward})
+            log.dict({"reward": [reward - 1.0, reward, reward + 1.0]}, "episodes.json")
             log.npz(synthetic_episodes(learner).arrays, "trajectories.npz")
             log.text(OmegaConf.to_yaml({"scenario": SCENARIO_CFG}), "config.yaml")
     tracking.end_parent(uri, parent)
@@ -159,7 +173,8 @@ def test_figures_are_drawn_from_the_store_and_logged_to_the_sweeps_parent_run(tm
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     parent = _store_a_sweep(uri, monkeypatch)
     out = tmp_path / "figures"
-    code = analysis_main(["--no-run", "--figures", "s0,aggressive", "--tracking-uri", uri, "--out", str(out)])
+    code = analysis_main(["--no-run", "--figures", "s0,aggressive", "--tracking-uri", uri, "--out", str(out),
+                          "--results", str(tmp_path / "results")])
     err = capsys.readouterr().err
     assert code == 1  # the aggressive sweep never ran: an error naming the figure, after s0 was drawn
     assert "sweep s0_ppo (smoke) is not in the store" in err
