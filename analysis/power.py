@@ -1,0 +1,142 @@
+"""How many seeds and test episodes a comparison needs, from pilot runs (the variance components of its paired
+differences, analysis.stats.components), for the verdict's t-test at a target power.
+
+The mean difference of a seed-paired design of S seeds and E episodes has variance
+sigma_seed^2/S + sigma_episode^2/E + sigma_residual^2/(S E) with Satterthwaite's df (Components.standard_error).
+Power is that of the test the verdict uses (analysis.stats.decide) under a true difference `effect`, from the
+noncentral t (scipy.stats.nct):
+  superiority     P(two-sided test rejects 0 in the paper's direction) at difference `effect` (default: the margin,
+                  the smallest difference the verdicts treat as relevant);
+  equivalence     P(TOST shows |difference| < margin) at difference `effect` (default 0: the arms are equal);
+  noninferiority  P(difference shown > -margin) at difference `effect` (default 0).
+The verdict also needs the bootstrap interval to agree, so these are approximations (tests/test_stats.py checks
+them against simulated verdicts).
+
+    python -m analysis.power --results results --scale paper     # the plan of every comparison of the table
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from scipy import stats
+
+from analysis.stats import ALPHA, MARGIN, Components, components
+
+POWER = 0.8
+MAX_SEEDS = 200
+MAX_EPISODES = 2000
+
+
+def default_effect(kind: str, margin: float) -> float:
+    """The true difference power is computed at: the margin for superiority, 0 for the margin claims."""
+    return margin if kind == "superiority" else 0.0
+
+
+def power(comp: Components, seeds: int, episodes: int, kind: str, margin: float = MARGIN,
+          effect: float | None = None, alpha: float = ALPHA) -> float:
+    """Probability that a seed-paired design of this size gives the verdict 'reproduced' when the truth is `effect`."""
+    effect = default_effect(kind, margin) if effect is None else effect
+    se, df = comp.standard_error(seeds, episodes)
+    if se == 0:
+        return 1.0 if _holds(kind, effect, margin) else 0.0
+    if kind == "superiority":
+        crit = stats.t.ppf(1 - alpha / 2, df)
+        return float(stats.nct.sf(crit, df, effect / se))
+    crit = stats.t.ppf(1 - alpha, df)
+    above = float(stats.nct.sf(crit, df, (effect + margin) / se))  # shown > -margin
+    if kind == "noninferiority":
+        return above
+    if kind != "equivalence":
+        raise ValueError(f"unknown kind {kind!r}")
+    below = float(stats.nct.cdf(-crit, df, (effect - margin) / se))  # shown < +margin
+    return max(0.0, above + below - 1)
+
+
+def _holds(kind: str, effect: float, margin: float) -> bool:
+    """Whether the claim is true of a difference known exactly."""
+    if kind == "superiority":
+        return effect > 0
+    return abs(effect) < margin if kind == "equivalence" else effect > -margin
+
+
+def _smallest(ok, lo: int, hi: int) -> int | None:
+    """The smallest n in [lo, hi] with ok(n), for ok monotone in n (power grows with seeds and episodes)."""
+    if not ok(hi):
+        return None
+    while lo < hi:
+        mid = (lo + hi) // 2
+        lo, hi = (lo, mid) if ok(mid) else (mid + 1, hi)
+    return lo
+
+
+def seeds_needed(comp: Components, episodes: int, kind: str, margin: float = MARGIN, effect: float | None = None,
+                 alpha: float = ALPHA, target: float = POWER, max_seeds: int = MAX_SEEDS) -> int | None:
+    """The fewest seeds (>= 2) reaching `target` power at `episodes` episodes; None if more than max_seeds."""
+    return _smallest(lambda s: power(comp, s, episodes, kind, margin, effect, alpha) >= target, 2, max_seeds)
+
+
+def episodes_needed(comp: Components, seeds: int, kind: str, margin: float = MARGIN, effect: float | None = None,
+                    alpha: float = ALPHA, target: float = POWER, max_episodes: int = MAX_EPISODES) -> int | None:
+    """The fewest test episodes (>= 2) reaching `target` power at `seeds` seeds; None if more than max_episodes."""
+    return _smallest(lambda e: power(comp, seeds, e, kind, margin, effect, alpha) >= target, 2, max_episodes)
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What a comparison needs at `target` power: seeds at the pilot's episodes, episodes at the pilot's seeds."""
+
+    episodes: int
+    seeds: int
+    seeds_needed: int | None
+    episodes_needed: int | None
+
+    def describe(self) -> str:
+        at_e = f"{self.seeds_needed} seeds x {self.episodes} ep" if self.seeds_needed else \
+            f"> {MAX_SEEDS} seeds at {self.episodes} ep"
+        at_s = f"{self.seeds} seeds x {self.episodes_needed} ep" if self.episodes_needed else \
+            f"> {MAX_EPISODES} ep at {self.seeds} seeds"
+        return f"{at_e}, or {at_s}"
+
+
+def plan(comp: Components | None, seeds: int, episodes: int, kind: str, margin: float = MARGIN,
+         effect: float | None = None, alpha: float = ALPHA, target: float = POWER) -> Plan | None:
+    """The design a comparison needs from its pilot's components (None: no pilot with two seeds)."""
+    if comp is None:
+        return None
+    return Plan(episodes, seeds, seeds_needed(comp, episodes, kind, margin, effect, alpha, target),
+                episodes_needed(comp, seeds, kind, margin, effect, alpha, target))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the seeds and episodes every comparison of the verdict table needs, from an export as the pilot."""
+    from analysis import verdicts
+
+    p = argparse.ArgumentParser(prog="python -m analysis.power", description=main.__doc__)
+    p.add_argument("--results", type=Path, default=verdicts.RESULTS, help="export directory (default: results/)")
+    p.add_argument("--scale", default="paper", help="scale of the pilot runs (default: paper)")
+    p.add_argument("--margin", type=float, default=MARGIN, help=f"equivalence margin, reward units (default {MARGIN})")
+    p.add_argument("--effect", type=float, default=None,
+                   help="true difference to power superiority at (default: the margin; margin claims: 0)")
+    p.add_argument("--power", type=float, default=POWER, help=f"target power (default {POWER})")
+    args = p.parse_args(argv)
+    data = verdicts.Results(args.results, args.scale)
+    print(f"# seeds and episodes for {args.power:.0%} power (alpha {ALPHA:g}, margin {args.margin:g}), "
+          f"pilot: {args.results}/{args.scale}")
+    for c in verdicts.COMPARISONS:
+        try:
+            paired = data.paired(c)
+        except LookupError as e:
+            print(f"{c.finding}\t{c.label}\tno pilot: {e}")
+            continue
+        pl = plan(components(paired), max(paired.n_seeds), paired.episodes, c.kind, args.margin, args.effect,
+                  target=args.power)
+        print(f"{c.finding}\t{c.label}\tpilot {paired.describe()}\t{pl.describe() if pl else 'pilot has one seed'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

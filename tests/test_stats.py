@@ -1,0 +1,179 @@
+"""Verdicts from statistics (analysis.stats, analysis.power), on synthetic seeds x episodes data whose answer is known.
+
+The model behind every example: reward[seed, episode] = arm effect + seed effect + episode effect (the same test
+start in every seed and every arm) + noise.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats as sps
+
+from analysis import power
+from analysis.stats import (
+    INCONCLUSIVE,
+    NOT_REPRODUCED,
+    REPRODUCED,
+    Block,
+    Components,
+    Paired,
+    TTest,
+    bootstrap,
+    compare,
+    components,
+    decide,
+    pair,
+    t_test,
+)
+
+
+def arms(effect: float, seeds: int = 5, episodes: int = 50, sd_seed: float = 1.0, sd_episode: float = 5.0,
+         sd_noise: float = 1.0, seed: int = 0, b_seeds: int | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Arms a and b (seeds x episodes frames) on the same test starts; a is better by `effect`."""
+    rng = np.random.default_rng(seed)
+    starts = rng.normal(0, sd_episode, episodes)  # shared by both arms: the same test episodes
+
+    def arm(mu: float, n: int) -> pd.DataFrame:
+        values = mu + starts + rng.normal(0, sd_seed, (n, 1)) + rng.normal(0, sd_noise, (n, episodes))
+        return pd.DataFrame(values, index=range(n))
+
+    return arm(-30 + effect, seeds), arm(-30.0, b_seeds or seeds)
+
+
+# --- the verdict word ------------------------------------------------------------------------------------------
+
+def test_a_clear_effect_in_the_papers_direction_is_reproduced():
+    r = compare(pair(*arms(effect=4.0)))
+    assert r.verdict == REPRODUCED and r.ci[0] > 0 and r.p < 0.05
+    assert r.effect == pytest.approx(4.0, abs=1.5) and r.n == "5 x 50"
+
+
+def test_a_clear_effect_the_other_way_is_not_reproduced():
+    r = compare(pair(*arms(effect=-4.0)))
+    assert r.verdict == NOT_REPRODUCED and r.ci[1] < 0 and r.reason == "b better than a"
+
+
+def test_noise_is_inconclusive_and_the_power_helper_says_what_would_settle_it():
+    a, b = arms(effect=1.5, seeds=3, sd_seed=3.0, seed=3)
+    paired = pair(a, b)
+    r = compare(paired)
+    assert r.verdict == INCONCLUSIVE
+    plan = power.plan(components(paired), 3, 50, "superiority")
+    assert plan.seeds_needed is not None and plan.seeds_needed > 3  # more seeds than the pilot had
+
+
+def test_equal_arms_are_equivalent_within_the_margin_by_tost():
+    a, b = arms(effect=0.0, seeds=8, sd_seed=0.5, seed=4)
+    r = compare(pair(a, b), "equivalence", margin=2.0)
+    assert r.verdict == REPRODUCED and -2 < r.ci_tost[0] and r.ci_tost[1] < 2 and r.p < 0.05
+    assert compare(pair(a, b), "superiority", margin=2.0).reason == "equivalent within 2"  # "a better": refuted
+
+
+def test_does_not_improve_is_not_reproduced_when_it_improves_by_more_than_the_margin():
+    r = compare(pair(*arms(effect=6.0, seeds=5)), "equivalence", margin=2.0)
+    assert r.verdict == NOT_REPRODUCED and r.reason == "differ by more than 2"
+
+
+@pytest.mark.parametrize("kind, ci, ci_tost, test, verdict", [
+    # superiority: the interval and the test must agree
+    ("superiority", (0.5, 2.0), (0.7, 1.8), TTest(1.2, 0.3, 10), REPRODUCED),
+    ("superiority", (0.1, 2.0), (0.3, 1.8), TTest(1.2, 0.7, 4), INCONCLUSIVE),  # CI excludes 0, t-test does not
+    ("superiority", (-2.0, -0.5), (-1.8, -0.7), TTest(-1.2, 0.3, 10), NOT_REPRODUCED),
+    ("superiority", (-0.5, 2.5), (-0.3, 2.2), TTest(1.0, 0.7, 10), INCONCLUSIVE),
+    # equivalence: TOST within (-m, m); refuted beyond the margin
+    ("equivalence", (-0.9, 0.9), (-0.7, 0.7), TTest(0.0, 0.4, 20), REPRODUCED),
+    ("equivalence", (2.5, 5.0), (2.8, 4.7), TTest(3.7, 0.5, 20), NOT_REPRODUCED),
+    ("equivalence", (0.5, 3.0), (0.7, 2.8), TTest(1.7, 0.6, 20), INCONCLUSIVE),  # different from 0, not beyond 2
+    # noninferiority: a not worse than b by m
+    ("noninferiority", (-1.5, 1.0), (-1.2, 0.8), TTest(-0.2, 0.5, 20), REPRODUCED),
+    ("noninferiority", (-5.0, -2.5), (-4.7, -2.8), TTest(-3.7, 0.5, 20), NOT_REPRODUCED),
+    ("superiority", (0.5, 2.0), (0.7, 1.8), None, INCONCLUSIVE),  # one seed: no test, no verdict
+])
+def test_the_verdict_rule(kind, ci, ci_tost, test, verdict):
+    assert decide(kind, ci, ci_tost, test, margin=2.0)[0] == verdict
+
+
+# --- pairing ---------------------------------------------------------------------------------------------------
+
+def test_pairing_on_the_shared_test_starts_reveals_an_effect_the_episode_spread_hides():
+    a, b = arms(effect=2.0, seeds=5, episodes=30, sd_seed=0.3, sd_episode=10.0, sd_noise=0.5, seed=5)
+    unpaired = sps.ttest_ind(a.to_numpy().ravel(), b.to_numpy().ravel())  # ignores that the starts are shared
+    assert unpaired.pvalue > 0.05
+    r = compare(pair(a, b))
+    assert r.verdict == REPRODUCED and r.p < 0.01
+
+
+def test_arms_pair_by_seed_where_they_share_seeds_else_by_episode():
+    a, b = arms(effect=1.0, seeds=5)
+    assert pair(a, b).by_seed and pair(a, b).n_seeds == (5,)
+    assert pair(a, b.iloc[:4]).describe() == "4 x 50"  # the common seeds only
+    one = pair(a, b.iloc[:1])  # a deterministic baseline run once: each arm keeps its seeds, paired by episode
+    assert not one.by_seed and one.describe() == "5+1 seeds x 50 (episode-paired)"
+    assert one.effect == pytest.approx(a.to_numpy().mean() - b.iloc[0].mean())
+    assert compare(one).verdict == INCONCLUSIVE  # one seed of b: its seed variance is unknown, so no test
+    with pytest.raises(ValueError, match="different episodes"):
+        pair(a, b.iloc[:, :10])
+
+
+# --- the bootstrap and the test --------------------------------------------------------------------------------
+
+def nested_bootstrap(d: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
+    """Seeds, then episodes independently within each seed: what stats.bootstrap deliberately does not do."""
+    s, e = d.shape
+    rows = rng.integers(0, s, (n, s))
+    cols = rng.integers(0, e, (n, s, e))
+    return d[rows[..., None], cols].mean(axis=(1, 2))
+
+
+def test_the_two_way_bootstrap_keeps_the_shared_episode_effect_the_nested_one_loses():
+    rng = np.random.default_rng(6)
+    d = np.tile(rng.normal(0, 1.0, 40), (5, 1)) + rng.normal(0, 0.1, (5, 40))  # the same starts in every seed
+    paired = Paired((Block(1.0, d),), True, ((),))
+    crossed = bootstrap(paired).std()
+    true_se = d.mean(axis=0).std(ddof=1) / np.sqrt(40)  # the test set's sampling error
+    assert crossed == pytest.approx(true_se, rel=0.1)
+    assert t_test(paired).se == pytest.approx(true_se, rel=0.05)
+    assert nested_bootstrap(d, 4000, rng).std() < crossed / 2  # shrunk by ~sqrt(5 seeds)
+
+
+def test_the_t_test_is_students_on_seed_means_when_only_seeds_vary():
+    rng = np.random.default_rng(7)
+    seed_effects = rng.normal(1.0, 1.0, 6)
+    a = pd.DataFrame(np.tile(seed_effects[:, None], (1, 20)))
+    test = t_test(pair(a, a * 0.0))
+    ref = sps.ttest_1samp(seed_effects, 0.0)
+    assert test.df == pytest.approx(5) and test.two_sided() == pytest.approx(ref.pvalue)
+
+
+def test_effect_sizes_are_the_mean_difference_and_it_over_the_sd_of_one_paired_difference():
+    a, b = arms(effect=3.0, seeds=20, episodes=200, sd_seed=1.0, sd_episode=4.0, sd_noise=2.0, seed=8)
+    r = compare(pair(a, b), n_resamples=2000)
+    comp = components(pair(a, b))
+    assert comp.seed == pytest.approx(2.0, rel=0.6) and comp.residual == pytest.approx(8.0, rel=0.2)
+    assert comp.episode < 0.3  # pairing removed the shared starts: sd 4 in each arm, ~0 in the difference
+    assert r.d == pytest.approx(3.0 / np.sqrt(10.0), rel=0.25)  # two arms' seed (1+1) and noise (4+4) variances
+
+
+# --- power -----------------------------------------------------------------------------------------------------
+
+def test_power_of_a_seed_only_design_matches_the_one_sample_t_test_table():
+    # d = 1 (effect 2, sd 2) needs n = 10 for 80% power, two-sided alpha 0.05 (one-sample / paired t-test).
+    assert power.seeds_needed(Components(seed=4.0, episode=0.0, residual=0.0), 50, "superiority", margin=2.0) == 10
+    assert power.episodes_needed(Components(seed=0.0, episode=4.0, residual=0.0), 5, "superiority", margin=2.0) == 10
+    assert power.seeds_needed(Components(0.0, 100.0, 0.0), 4, "superiority", margin=2.0) is None  # episodes bind
+
+
+@pytest.mark.parametrize("kind, effect", [("superiority", 1.0), ("equivalence", 0.0)])
+def test_the_planned_design_reaches_the_target_power_in_simulated_verdicts(kind, effect):
+    comp = Components(seed=1.0, episode=1.0, residual=4.0)
+    seeds = power.seeds_needed(comp, 20, kind, margin=1.0)
+    assert 3 <= seeds <= 40 and power.power(comp, seeds - 1, 20, kind, margin=1.0) < 0.8  # the fewest that do
+    rng = np.random.default_rng(9)
+    hits = 0
+    for _ in range(200):
+        d = effect + rng.normal(0, 1, (seeds, 1)) + rng.normal(0, 1, (1, 20)) + rng.normal(0, 2, (seeds, 20))
+        hits += compare(pair(pd.DataFrame(d), pd.DataFrame(np.zeros_like(d))), kind, margin=1.0, n_resamples=1000,
+                        seed=int(rng.integers(1 << 30))).verdict == REPRODUCED
+    assert 0.7 <= hits / 200 <= 0.92
