@@ -5,7 +5,9 @@
     python -m analysis --no-run --figures s0    # redraw s0 from the runs already in the store
     python -m analysis -- learner=oracle,constant_velocity   # extra overrides for every sweep
 
-Each figure is written as PNG and PDF (and its mean/CI table as CSV) and logged to the parent run of the
+A sweep that the export (results/<scale>/<sweep>/, written by `python -m analysis.export`) holds is drawn from
+it and not run, so a committed export draws the figures on a machine without the store (--from-store: ignore
+the export). Each figure is written as PNG and PDF (and its mean/CI table as CSV) and logged to the parent run of the
 figure's first sweep, under `figures/`. Exits non-zero if a sweep failed or a figure could not be drawn.
 """
 
@@ -21,7 +23,7 @@ from typing import TYPE_CHECKING
 import matplotlib
 import pandas as pd
 
-from analysis import runner
+from analysis import export, runner
 from analysis.figures import Figure, select, sweeps_of
 from analysis.runs import SweepRuns, load_sweep
 from analysis.stats import summarize
@@ -44,14 +46,32 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
                    help="invoke every sweep even if its last run finished (finished trials are still skipped)")
     p.add_argument("--tracking-uri", default=None, help="MLflow store (default: sqlite:///<cwd>/mlflow.db)")
     p.add_argument("--experiment", default="hri_bench", help="MLflow experiment (default: hri_bench)")
+    p.add_argument("--results", type=Path, default=export.RESULTS,
+                   help="export to draw from where it has the sweep (default: results/)")
+    p.add_argument("--from-store", action="store_true", help="ignore the export: draw from (and run into) the store")
     p.add_argument("overrides", nargs="*", help="Hydra overrides passed to every sweep (after --)")
     return p.parse_args(argv)
 
 
+def in_export(name: str, args: argparse.Namespace) -> bool:
+    return not args.from_store and export.exported(args.results, args.scale, name)
+
+
+def sweep_runs(name: str, args: argparse.Namespace, uri: str) -> SweepRuns:
+    """The sweep's trials from the export if it has them, else from the store."""
+    if in_export(name, args):
+        return export.load_export(args.results, name, args.scale)
+    return load_sweep(uri, args.experiment, name, args.scale)
+
+
 def run_sweeps(names: list[str], args: argparse.Namespace, uri: str) -> list[str]:
-    """Run each sweep that the store lacks (or all, with --rerun); the names of those that failed."""
+    """Run each sweep that neither the export nor the store has (or all, with --rerun); those that failed."""
     failed = []
     for name in names:
+        if in_export(name, args):
+            print(f"analysis: sweep {name} ({args.scale}) is in the export "
+                  f"{export.sweep_dir(args.results, args.scale, name)}: drawn from it, not run", file=sys.stderr)
+            continue
         state = load_sweep(uri, args.experiment, name, args.scale)
         if not (args.rerun or runner.needs_run(state, args.overrides)):
             print(f"analysis: sweep {name} ({args.scale}) is complete in the store: not run", file=sys.stderr)
@@ -74,10 +94,13 @@ def draw_figure(figure: Figure, args: argparse.Namespace, uri: str, episodes: Ep
     """Load the figure's sweeps into one frame, draw it, write its table, log the files to the sweep's parent."""
     from hri_bench import tracking
 
-    sweeps: list[SweepRuns] = [load_sweep(uri, args.experiment, s, args.scale) for s in figure.sweeps]
+    sweeps: list[SweepRuns] = [sweep_runs(s, args, uri) for s in figure.sweeps]
     for s in sweeps:
-        if s.parent_id is None:
+        if s.source == "store" and s.parent_id is None:
             print(f"analysis: figure {figure.name}: sweep {s.name} ({args.scale}) is not in the store", file=sys.stderr)
+        elif s.unfinished and s.source != "store":
+            print(f"analysis: figure {figure.name}: the export of sweep {s.name} lacks {s.unfinished} trial(s) "
+                  "unfinished when it was exported; continue the sweep and re-export to add them", file=sys.stderr)
         elif s.unfinished:
             print(f"analysis: figure {figure.name}: sweep {s.name} has {s.unfinished} unfinished trial(s), "
                   "drawn without them", file=sys.stderr)
@@ -86,10 +109,11 @@ def draw_figure(figure: Figure, args: argparse.Namespace, uri: str, episodes: Ep
     frame = pd.concat(frames, ignore_index=True).drop_duplicates("run_id")
     frame = frame[frame["trial_hash"].isna() | ~frame.duplicated("trial_hash")].reset_index(drop=True)
     paths = figure.load().draw(frame, args.out, episodes)
+    args.out.mkdir(parents=True, exist_ok=True)
     table = args.out / f"{figure.name}.csv"
     summarize(frame, ["scenario", "train_human", "human", "learner", "n_samples"]).to_csv(table, index=False)
     paths.append(table)
-    parent = next((s.parent_id for s in sweeps if s.parent_id), None)
+    parent = next((s.parent_id for s in sweeps if s.parent_id and s.source == "store"), None)
     if parent:
         tracking.log_files(uri, parent, paths, "figures")
     return paths
@@ -107,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
 
     uri = tracking.tracking_uri(args.tracking_uri)
     failed = [] if args.no_run else run_sweeps(sweeps_of(figures), args, uri)
-    episodes = MlflowEpisodes(uri)
+    episodes = export.ExportEpisodes(args.results, MlflowEpisodes(uri)) if not args.from_store else MlflowEpisodes(uri)
     written, problems = [], [f"sweep {s} failed (its failed trials are listed above)" for s in failed]
     for figure in figures:
         try:

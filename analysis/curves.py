@@ -26,14 +26,19 @@ def note_intervals(ax: plt.Axes, table: pd.DataFrame) -> None:
 
 
 def reward_curve(ax: plt.Axes, frame: pd.DataFrame, title: str = "", log_x: bool = False, legend: bool = True) -> None:
-    """Lines of mean test reward over n_samples, a colour per learner, shaded 95% interval (stats.summarize)."""
+    """Lines of mean test reward over n_samples, a colour per learner, shaded 95% interval (stats.summarize;
+    error bars for a learner with one sample size)."""
     data = labelled(summarize(frame, ["learner", "n_samples"]))
     order = [style.learner_label(n) for n in style.ordered(data["learner"], style.LEARNERS)]
     colours = style.palette(order)
     sns.lineplot(data=data, x="n_samples", y="mean", hue="Learner", hue_order=order, style="Learner",
                  style_order=order, palette=colours, errorbar=None, markers=True, dashes=False, ax=ax, legend=legend)
     for label, g in data.sort_values("n_samples").groupby("Learner"):
-        ax.fill_between(g["n_samples"], g["ci_low"], g["ci_high"], color=colours[label], alpha=0.2, linewidth=0)
+        if len(g) > 1:
+            ax.fill_between(g["n_samples"], g["ci_low"], g["ci_high"], color=colours[label], alpha=0.2, linewidth=0)
+        elif g["ci_low"].notna().all():  # one sample size: a band would have no width
+            ax.errorbar(g["n_samples"], g["mean"], yerr=[g["mean"] - g["ci_low"], g["ci_high"] - g["mean"]], fmt="none",
+                        ecolor=colours[label], capsize=3)
     note_intervals(ax, data)
     if log_x:
         ax.set_xscale("log")

@@ -1,0 +1,307 @@
+"""The verdict table: each of the paper's findings as declared comparisons of two arms, decided from the exported
+per-episode results (analysis/export.py) by analysis.stats (pairing, bootstrap, test; the rule: stats.decide).
+
+    python -m analysis.verdicts --results results --scale paper --out docs/verdicts.md
+    python -m analysis.verdicts --scale paper --out docs/RESULTS.md   # replaces only the block between
+                                                                      # <!-- verdicts:begin --> and <!-- verdicts:end -->
+
+A comparison says which arm the paper finds better (a) and how: `superiority` (a better than b), `equivalence`
+(within the margin of each other, e.g. "does not improve") or `noninferiority` (b does not beat a by the margin).
+An arm's `n_samples` is a number or "max", the largest its sweep has, so one table serves every scale. The
+margin (default 2.0 reward units, `--margin`) is where the paper is silent: the smallest test-reward difference
+treated as relevant. In the 3-seed learner grid (benchmarks/results/learners.txt) one test episode in four
+flipping between merging in front and behind moved a learner's mean by 3-5, so 2 is roughly one episode in eight.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import pandas as pd
+
+from analysis import export, power
+from analysis.stats import (
+    ALPHA,
+    INCONCLUSIVE,
+    MARGIN,
+    N_RESAMPLES,
+    NOT_REPRODUCED,
+    REPRODUCED,
+    Paired,
+    Result,
+    compare,
+    components,
+    pair,
+    wide,
+)
+
+RESULTS = export.RESULTS
+BEGIN, END = "<!-- verdicts:begin -->", "<!-- verdicts:end -->"
+
+
+@dataclass(frozen=True)
+class Arm:
+    """The trials of one learner in one sweep: one per seed, all on the same test episodes."""
+
+    learner: str
+    n_samples: int | str = 0  # a number, or "max": the largest n_samples the sweep has for this learner and human
+    human: str = "default"
+    sweep: str = "s0"
+    train_human: str | None = None  # None: trained against its own human
+    where: tuple[tuple[str, str], ...] = ()  # more keys, e.g. (("params.planner.starts", '["warm"]'),)
+
+    def label(self) -> str:
+        human = "" if self.human == "default" else f", {self.human}"
+        train = f" (trained on {self.train_human})" if self.train_human and self.train_human != self.human else ""
+        extra = "".join(f", {k.removeprefix('params.')}={v}" for k, v in self.where)
+        return f"{self.learner} n={self.n_samples}{human}{train}{extra} [{self.sweep}]"
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A claim of the paper as a comparison of arm a (the one it finds better, or equal) with arm b."""
+
+    finding: str
+    claim: str
+    a: Arm
+    b: Arm
+    kind: str = "superiority"
+    measure: str = "reward"
+
+    @property
+    def label(self) -> str:
+        op = {"superiority": ">", "equivalence": "≈", "noninferiority": "≥ (−m)"}[self.kind]
+        return f"{self.a.label()} {op} {self.b.label()}"
+
+
+FINDINGS = {
+    "1": "ToM is better at 0 samples",
+    "2": "ToM improves with off-policy data",
+    "3": "MB-OFF and MB-ON do not improve",
+    "4": "MB-I reaches ToM with more data",
+    "5": "PPO needs orders of magnitude more data",
+    "6": "ToM is robust to the modified humans",
+    "7": "ToM transfers better",
+    "U": "Without control bounds the s0 ordering holds",
+}
+SIMMODS = ("obstructed_view", "lane_prediction", "myopic", "nonisotropic", "bounded_controls", "blindspot_protective",
+           "panicking")
+TRANSFER_BETTER = ("obstructed_view", "myopic", "bounded_controls", "panicking", "aggressive")  # paper: ToM better
+TRANSFER_SAME = ("blindspot_protective", "lane_prediction")  # paper: both retain their original performance
+
+
+def _comparisons() -> list[Comparison]:
+    """The paper's findings (docs/RESULTS.md) as comparisons, in the order of the table."""
+    M = "max"
+    c = [
+        Comparison("1", "ToM starts higher at 0 samples (every mb_* at n=0 is the same pre-trained network)",
+                   Arm("tom", 0), Arm("mb_off", 0)),
+        Comparison("2", "with off-policy data, ToM's reward improves", Arm("tom", M), Arm("tom", 0)),
+        Comparison("3", "MB-OFF fails to improve", Arm("mb_off", M), Arm("mb_off", 0), "equivalence"),
+        Comparison("3", "MB-ON also fails to improve", Arm("mb_on", M), Arm("mb_on", 0), "equivalence"),
+        Comparison("4", "MB-I improves with data", Arm("mb_i", M), Arm("mb_i", 0)),
+        Comparison("4", "MB-I gets up to the ToM performance", Arm("mb_i", M), Arm("tom", M), "equivalence"),
+        Comparison("5", "PPO, with orders of magnitude more data, does not match the model-based methods",
+                   Arm("tom", M), Arm("ppo", M, sweep="s0_ppo")),
+    ]
+    for h in SIMMODS:
+        c.append(Comparison("6", "ToM performs better initially across the board",
+                            Arm("tom", 0, h, "simmods"), Arm("mb_i", 0, h, "simmods")))
+    for h in SIMMODS:
+        c.append(Comparison("6", "the black box does not surpass ToM", Arm("tom", M, h, "simmods"),
+                            Arm("mb_i", M, h, "simmods"), "noninferiority"))
+    c += [
+        Comparison("6", "against the aggressive human ToM does better", Arm("tom", M, "aggressive", "aggressive"),
+                   Arm("mb_i", M, "aggressive", "aggressive")),
+        Comparison("6", "against the aggressive human the black box fails to improve",
+                   Arm("mb_i", M, "aggressive", "aggressive"), Arm("mb_i", 0, "aggressive", "aggressive"), "equivalence"),
+    ]
+    for h in TRANSFER_BETTER:
+        c.append(Comparison("7", "trained on the original human, ToM does better against this one",
+                            Arm("tom", M, h, "transfer", "default"), Arm("mb_i", M, h, "transfer", "default")))
+    for h in TRANSFER_SAME:
+        for learner in ("tom", "mb_i"):
+            c.append(Comparison("7", "this human is close enough to the original that the model keeps its performance",
+                                Arm(learner, M, h, "transfer", "default"), Arm(learner, M, "default", "transfer", "default"),
+                                "equivalence"))
+    c += [
+        Comparison("U", "ToM starts higher at 0 samples", Arm("tom", 0, sweep="s0_unbounded"),
+                   Arm("mb_i", 0, sweep="s0_unbounded")),
+        Comparison("U", "MB-I gets up to the ToM performance", Arm("mb_i", M, sweep="s0_unbounded"),
+                   Arm("tom", M, sweep="s0_unbounded"), "equivalence"),
+    ]
+    return c
+
+
+COMPARISONS = _comparisons()
+
+
+@dataclass
+class Results:
+    """The exported sweeps of one scale, read on demand; arms of comparisons as seeds x episodes frames."""
+
+    root: Path
+    scale: str
+    _sweeps: dict[str, tuple[pd.DataFrame, pd.DataFrame]] = field(default_factory=dict)
+
+    def sweep(self, name: str) -> tuple[pd.DataFrame, pd.DataFrame]:
+        """(trials with every param, long episodes) of an exported sweep; LookupError if it is not exported."""
+        if name not in self._sweeps:
+            if not export.exported(self.root, self.scale, name):
+                raise LookupError(f"sweep {name} ({self.scale}) is not in the export {self.root}")
+            _, trials, episodes = export._read(export.sweep_dir(self.root, self.scale, name))
+            self._sweeps[name] = trials, episodes
+        return self._sweeps[name]
+
+    def _matching(self, arm: Arm) -> pd.DataFrame:
+        """The sweep's trials of this learner, human, training human and extra keys (any n_samples)."""
+        trials, _ = self.sweep(arm.sweep)
+        trained = trials["train_human"].fillna(trials["human"])
+        sel = trials[(trials["learner"] == arm.learner) & (trials["human"] == arm.human)
+                     & (trained == (arm.train_human or arm.human))]
+        for key, value in arm.where:
+            sel = sel[sel[key] == value] if key in sel else sel.iloc[:0]
+        return sel
+
+    def resolve(self, arm: Arm) -> Arm:
+        """The arm with n_samples "max" replaced by the number it stands for; LookupError if it has no trials."""
+        sel = self._matching(arm)
+        n = (int(sel["n_samples"].max()) if not sel.empty else None) if arm.n_samples == "max" else int(arm.n_samples)
+        if n is None or not (sel["n_samples"] == n).any():
+            raise LookupError(f"no trials of {arm.label()}")
+        return replace(arm, n_samples=n)
+
+    def arm(self, arm: Arm, measure: str = "reward") -> pd.DataFrame:
+        """The arm's per-episode `measure` as seeds x episodes; LookupError if it has no trials."""
+        arm = self.resolve(arm)
+        _, episodes = self.sweep(arm.sweep)
+        sel = self._matching(arm)
+        sel = sel[sel["n_samples"] == arm.n_samples]
+        if sel["seed"].duplicated().any():
+            params = [c for c in sel.columns if c.startswith(export.PARAM) and sel[c].nunique(dropna=False) > 1]
+            raise ValueError(f"{arm.label()}: more than one trial per seed; they differ in {', '.join(params) or '?'} "
+                             "(add these keys to the arm's `where`)")
+        if measure not in episodes:
+            raise KeyError(f"no per-episode measure {measure!r} in sweep {arm.sweep}")
+        long = episodes[episodes["trial_hash"].isin(sel["trial_hash"])].merge(sel[["trial_hash", "seed"]], on="trial_hash")
+        return wide(long, measure)
+
+    def paired(self, c: Comparison) -> Paired:
+        return pair(self.arm(c.a, c.measure), self.arm(c.b, c.measure))
+
+
+@dataclass(frozen=True)
+class Row:
+    comparison: Comparison
+    result: Result | None  # None: no data
+    note: str  # why there is no result, or the power an inconclusive one would need
+
+    @property
+    def verdict(self) -> str:
+        return self.result.verdict if self.result else INCONCLUSIVE
+
+
+def evaluate(data: Results, comparisons: list[Comparison] = COMPARISONS, margin: float = MARGIN,
+             alpha: float = ALPHA, n_resamples: int = N_RESAMPLES, target: float = power.POWER) -> list[Row]:
+    """A row per comparison: its result, and for an inconclusive one the seeds and episodes it would need."""
+    rows = []
+    for c in comparisons:
+        try:
+            c = replace(c, a=data.resolve(c.a), b=data.resolve(c.b))  # the row shows the n_samples "max" stands for
+            paired = data.paired(c)
+        except LookupError as e:
+            rows.append(Row(c, None, f"no data: {e}"))
+            continue
+        result = compare(paired, c.kind, margin, alpha, n_resamples)
+        note = ""
+        if result.verdict == INCONCLUSIVE:
+            plan = power.plan(components(paired), max(paired.n_seeds), paired.episodes, c.kind, margin, alpha=alpha,
+                              target=target)
+            note = f"{target:.0%} power needs {plan.describe()}" if plan else "needs at least 2 seeds per arm for a test"
+        rows.append(Row(c, result, note))
+    return rows
+
+
+def finding_verdict(rows: list[Row]) -> str:
+    """A finding is reproduced if all its comparisons are, not reproduced if any is not, else inconclusive."""
+    verdicts = [r.verdict for r in rows]
+    if verdicts and all(v == REPRODUCED for v in verdicts):
+        return REPRODUCED
+    return NOT_REPRODUCED if NOT_REPRODUCED in verdicts else INCONCLUSIVE
+
+
+def _num(x: float, signed: bool = True) -> str:
+    return "—" if pd.isna(x) else (f"{x:+.2f}" if signed else f"{x:.2f}")
+
+
+def _p(p: float) -> str:
+    return "—" if pd.isna(p) else ("< 0.0001" if p < 1e-4 else f"{p:.2g}" if p < 0.01 else f"{p:.3f}")
+
+
+def table(rows: list[Row], scale: str, source: str, margin: float, alpha: float) -> str:
+    """The verdict block as markdown: findings first, then one row per comparison."""
+    lines = [f"Generated by `python -m analysis.verdicts --results {source} --scale {scale}` from the export in "
+             f"`{source}/{scale}/`; do not edit by hand. Difference = a − b in test reward (the robot's summed reward "
+             f"over an episode); the paper finds a better (>), equal (≈, within ±{margin:g}) or not worse (≥, by "
+             f"less than {margin:g}). alpha = {alpha:g}; interval: {1 - alpha:.0%} two-way bootstrap over seeds × "
+             "episodes; test: variance-components t (Satterthwaite df); d: difference / SD of one paired "
+             "(seed, episode) difference. Rules: `analysis/stats.py` (`decide`); a finding is reproduced if all its "
+             "comparisons are, not reproduced if any is not.", "",
+             "| finding | verdict | comparisons (reproduced / not / inconclusive) |", "|---|---|---|"]
+    for key, name in FINDINGS.items():
+        mine = [r for r in rows if r.comparison.finding == key]
+        if mine:
+            counts = [sum(r.verdict == v for r in mine) for v in (REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE)]
+            lines.append(f"| {key}. {name} | **{finding_verdict(mine)}** | {' / '.join(map(str, counts))} |")
+    lines += ["", "| finding | paper | comparison (a vs b) | n (seeds × episodes) | difference (d) | "
+              f"{1 - alpha:.0%} CI | test, p | verdict |", "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        c, res = r.comparison, r.result
+        head = f"| {c.finding} | {c.claim} | {c.label} |"
+        if res is None:
+            lines.append(f"{head} 0 | — | — | — | **{INCONCLUSIVE}** ({r.note}) |")
+            continue
+        verdict = f"**{res.verdict}**" + (f" ({r.note})" if r.note else f" ({res.reason})")
+        lines.append(f"{head} {res.n} | {_num(res.effect)} ({_num(res.d)}) | [{_num(res.ci[0])}, {_num(res.ci[1])}] | "
+                     f"{res.test}, p {_p(res.p)} | {verdict} |")
+    return "\n".join(lines) + "\n"
+
+
+def write(text: str, out: Path) -> None:
+    """Write the block: into the markers of an existing file, else as the whole file."""
+    if out.is_file():
+        old = out.read_text()
+        if BEGIN in old and END in old:
+            head, rest = old.split(BEGIN, 1)
+            out.write_text(f"{head}{BEGIN}\n{text}{END}{rest.split(END, 1)[1]}")
+            return
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(f"# Verdicts\n\n{BEGIN}\n{text}{END}\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m analysis.verdicts", description=__doc__.split("\n")[0])
+    p.add_argument("--results", type=Path, default=RESULTS, help="export directory (default: results/)")
+    p.add_argument("--scale", default="paper", help="scale to judge (default: paper)")
+    p.add_argument("--out", type=Path, default=None, help="markdown file (default: print)")
+    p.add_argument("--margin", type=float, default=MARGIN, help=f"equivalence margin, reward units (default {MARGIN:g})")
+    p.add_argument("--alpha", type=float, default=ALPHA, help=f"significance level (default {ALPHA:g})")
+    p.add_argument("--resamples", type=int, default=N_RESAMPLES, help=f"bootstrap resamples (default {N_RESAMPLES})")
+    args = p.parse_args(argv)
+    rows = evaluate(Results(args.results, args.scale), margin=args.margin, alpha=args.alpha, n_resamples=args.resamples)
+    source = args.results.resolve()
+    shown = source.relative_to(export.ROOT) if source.is_relative_to(export.ROOT) else source
+    text = table(rows, args.scale, str(shown), args.margin, args.alpha)
+    if args.out is None:
+        print(text, end="")
+    else:
+        write(text, args.out)
+        print(f"analysis.verdicts: wrote {args.out} ({len(rows)} comparisons)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

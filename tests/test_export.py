@@ -1,0 +1,204 @@
+"""Results that outlive the machine (analysis/export.py) and the verdict table drawn from them (analysis/verdicts.py).
+
+The store is real: two tiny constant-velocity trials run by `python -m hri_bench -m +sweep=s0` in a subprocess.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from omegaconf import OmegaConf
+
+from analysis import __main__ as analysis_cli
+from analysis import export, verdicts
+from analysis.runs import COLUMNS, SweepRuns, load_sweep, with_episode_rewards
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO_CFG = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "scenario" / "merge.yaml"))
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory) -> str:
+    """An MLflow store holding a finished smoke s0 sweep of two tiny trials (constant velocity, seeds 0 and 1)."""
+    where = tmp_path_factory.mktemp("store")
+    uri = f"sqlite:///{where / 'mlflow.db'}"
+    cmd = [sys.executable, "-m", "hri_bench", "-m", "+sweep=s0", "learner=constant_velocity", "n_samples=0", "seed=0,1",
+           "n_test_episodes=3", "scenario.episode_steps=10", "hydra.launcher.n_jobs=1", f"tracking.uri={uri}",
+           f"cache_dir={where / 'cache'}", f"hydra.sweep.dir={where / 'multirun'}", "tracking.plot_episodes=0"]
+    done = subprocess.run(cmd, cwd=where, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert done.returncode == 0, done.stderr[-2000:]
+    return uri
+
+
+def sorted_frame(frame: pd.DataFrame) -> pd.DataFrame:
+    return frame.sort_values("run_id").reset_index(drop=True)[sorted(frame.columns)]
+
+
+def test_an_export_is_compact_sorted_and_a_re_export_gives_no_diff(store, tmp_path):
+    results = tmp_path / "results"
+    assert export.main(["--tracking-uri", store, "--out", str(results)]) == 0
+    d = results / "smoke" / "s0"
+    files = {p.relative_to(d).as_posix(): p.read_bytes() for p in d.rglob("*") if p.is_file()}
+    trials, episodes = pd.read_csv(d / "trials.csv"), pd.read_csv(d / "episodes.csv")
+    assert trials["seed"].tolist() == [0, 1] and set(trials["learner"]) == {"constant_velocity"}
+    assert {"run_id", "trial_hash", "test_reward", "params.seed"} <= set(trials.columns)
+    assert not any(c.startswith("params.tracking") for c in trials.columns)  # where it ran is not a result
+    assert len(episodes) == 2 * 3 and list(episodes.columns[:3]) == ["trial_hash", "episode", "reward"]
+    assert {"merged_front", "collision", "offroad"} <= set(episodes.columns)
+    rep = trials.loc[0, "run_id"]  # the figures' trajectory panel: largest n_samples, lowest seed
+    assert sorted(f for f in files if f.startswith("trajectories/")) == [f"trajectories/{rep}.npz",
+                                                                         f"trajectories/{rep}.yaml"]
+    assert export.main(["--tracking-uri", store, "--out", str(results)]) == 0
+    assert {p.relative_to(d).as_posix(): p.read_bytes() for p in d.rglob("*") if p.is_file()} == files
+
+
+def test_the_figures_get_the_same_frame_from_the_store_and_from_the_export(store, tmp_path, monkeypatch):
+    results = tmp_path / "results"
+    export.main(["--tracking-uri", store, "--out", str(results)])
+    frames = []
+    monkeypatch.setattr("analysis.s0.draw", lambda frame, out, episodes=None: frames.append(frame) or [])
+    for source in (["--from-store"], []):
+        args = ["--no-run", "--figures", "s0", "--tracking-uri", store, "--results", str(results), "--out",
+                str(tmp_path / "figures")]
+        assert analysis_cli.main(args + source) == 0
+    from_store, from_export = map(sorted_frame, frames)
+    assert list(from_store.columns) == list(from_export.columns) and len(from_store) == 2
+    pd.testing.assert_frame_equal(from_store, from_export, check_exact=False, rtol=1e-9)
+    a, b = load_sweep(store, "hri_bench", "s0", "smoke"), export.load_export(results, "s0", "smoke")
+    assert list(a.frame.columns[:len(COLUMNS)]) == list(b.frame.columns[:len(COLUMNS)]) == COLUMNS
+    pd.testing.assert_frame_equal(a.episodes.sort_values(["run_id", "episode"]).reset_index(drop=True),
+                                  b.episodes.sort_values(["run_id", "episode"]).reset_index(drop=True)[a.episodes.columns],
+                                  check_exact=False, rtol=1e-9, check_dtype=False)
+
+
+def test_figures_are_drawn_from_the_export_on_a_machine_without_the_store(store, tmp_path, monkeypatch, capsys):
+    results = tmp_path / "results"
+    export.main(["--tracking-uri", store, "--out", str(results)])
+    monkeypatch.setattr(analysis_cli.runner, "run", lambda *a, **k: pytest.fail("ran a sweep the export has"))
+    fresh = f"sqlite:///{tmp_path / 'new' / 'mlflow.db'}"
+    (tmp_path / "new").mkdir()
+    args = analysis_cli.parse(["--tracking-uri", fresh, "--results", str(results)])
+    assert analysis_cli.run_sweeps(["s0"], args, fresh) == []
+    assert "sweep s0 (smoke) is in the export" in capsys.readouterr().err
+    out = tmp_path / "figures"
+    code = analysis_cli.main(["--no-run", "--figures", "s0", "--tracking-uri", fresh, "--results", str(results),
+                              "--out", str(out)])
+    assert code == 0, capsys.readouterr().err  # trajectory panel included: from the export, the new store is empty
+    assert {p.name for p in out.iterdir()} == {"s0.png", "s0.pdf", "s0.csv"}
+    assert pd.read_csv(out / "s0.csv")["seeds"].tolist() == [2]
+
+
+def _log_trial(uri: str, parent: str, learner: str, seed: int, rewards: list[float]) -> None:
+    """One finished trial as the launcher logs it (tags, params, metrics, episodes.json, config, trajectories)."""
+    from hri_bench import tracking
+
+    tags = {"trial_hash": f"{learner}{seed:013d}", "learner": learner, "human": "default", "train_human": "default",
+            "scenario": "merge", "n_samples": "50", "seed": str(seed), "sweep": "s0", "scale": "smoke"}
+    os.environ[tracking.PARENT_ENV] = parent
+    with tracking.trial_run(uri, "hri_bench", f"{learner} | seed={seed}", tags) as log:
+        tracking.note_trial(uri, tags["trial_hash"], log.run_id)
+        log.params({"seed": str(seed), "learner.name": learner, "n_test_episodes": "3"})
+        log.metrics({"test_reward": float(np.mean(rewards))})
+        log.dict({"reward": rewards, "merged_front": [1.0, 0.0, 1.0]}, "episodes.json")
+        shape = (3, 11)
+        log.npz({"robot": np.zeros((*shape, 4)), "human": np.zeros((*shape, 4)), "trucks": np.zeros((*shape, 2, 3)),
+                 "rewards": np.zeros((3, 10)), "predicted_H": None}, "trajectories.npz")
+        log.text(OmegaConf.to_yaml({"scenario": SCENARIO_CFG}), "config.yaml")
+    del os.environ[tracking.PARENT_ENV]
+
+
+def test_a_sweep_continues_on_a_new_machine_from_the_export(store, tmp_path):
+    from hri_bench import tracking
+
+    results = tmp_path / "results"
+    export.main(["--tracking-uri", store, "--out", str(results)])
+    first = export.finished_trials(results)
+    old = load_sweep(store, "hri_bench", "s0", "smoke").frame.set_index("trial_hash")["test_reward"]
+    assert {h: m["test_reward"] for h, m in first.items()} == pytest.approx(old.to_dict(), rel=1e-9)
+    # The new machine's store holds only the trial it ran (the launcher skipped the exported ones).
+    uri = f"sqlite:///{tmp_path / 'new.db'}"
+    parent = tracking.start_parent(uri, "hri_bench", "sweep s0 | smoke", {"sweep.overrides": "+sweep=s0"},
+                                   {"sweep": "s0", "scale": "smoke"})
+    _log_trial(uri, parent, "tom", 2, [-30.0, -31.0, -29.0])
+    tracking.end_parent(uri, parent)
+    assert export.main(["--tracking-uri", uri, "--out", str(results)]) == 0
+    merged = export.load_export(results, "s0", "smoke")
+    assert sorted(merged.frame["seed"]) == [0, 1, 2]
+    assert set(export.finished_trials(results)) == {*first, "tom0000000000002"}
+    assert merged.frame.set_index("seed").loc[2, "episode_rewards"] == (-30.0, -31.0, -29.0)
+    assert len(list((results / "smoke" / "s0" / "trajectories").glob("*.npz"))) == 2  # cv's (old store) and tom's
+    export.main(["--tracking-uri", uri, "--out", str(results), "--replace"])
+    assert export.load_export(results, "s0", "smoke").frame["seed"].tolist() == [2]
+
+
+# --- the verdict table from an export ----------------------------------------------------------------------------
+
+def synthetic_export(results: Path, means: dict[tuple[str, int], float], seeds: int = 5, episodes: int = 20,
+                     sweep: str = "s0", scale: str = "paper", extra: list[dict] | None = None) -> None:
+    """Write an export of one sweep whose arms (learner, n_samples) have these mean rewards (shared test starts)."""
+    rng = np.random.default_rng(0)
+    starts = rng.normal(0, 5, episodes)
+    rows, eps, params = [], [], []
+    for (learner, n), mu in means.items():
+        for seed in range(seeds):
+            run = f"{learner}-{n}-{seed}"
+            rewards = mu + starts + rng.normal(0, 0.5) + rng.normal(0, 0.5, episodes)
+            rows.append({"run_id": run, "status": "FINISHED", "learner": learner, "human": "default",
+                         "train_human": "default", "scenario": "merge", "n_samples": n, "seed": seed, "sweep": sweep,
+                         "scale": scale, "trial_hash": f"h{run}", "test_reward": rewards.mean()})
+            eps += [{"run_id": run, "episode": e, "reward": r} for e, r in enumerate(rewards)]
+            params.append({"run_id": run, "params.seed": str(seed), "params.planner.starts": '["warm", "left"]'})
+    for row in extra or []:
+        rows.append({**rows[0], **row})
+        eps += [{**e, "run_id": row["run_id"]} for e in eps if e["run_id"] == rows[0]["run_id"]]
+        params.append({**params[0], "run_id": row["run_id"], "params.planner.starts": '["warm"]'})
+    frame, episodes_long = pd.DataFrame(rows)[[*COLUMNS, "test_reward"]], pd.DataFrame(eps)
+    runs = SweepRuns(sweep, scale, "parent", "FINISHED", [], with_episode_rewards(frame, episodes_long), 0,
+                     episodes_long, pd.DataFrame(params))
+    export.write_sweep(runs, results, uri=None)
+
+
+S0 = {("tom", 0): -26.0, ("tom", 2000): -23.0, ("mb_off", 0): -36.0, ("mb_off", 2000): -30.0, ("mb_on", 0): -36.0,
+      ("mb_on", 2000): -36.2, ("mb_i", 0): -36.0, ("mb_i", 2000): -23.2}
+
+
+def test_the_verdict_table_is_generated_from_the_export(tmp_path):
+    results, out = tmp_path / "results", tmp_path / "RESULTS.md"
+    synthetic_export(results, S0)
+    out.write_text("# Results\n\nintro\n\n<!-- verdicts:begin -->\nold table\n<!-- verdicts:end -->\n\nafter\n")
+    assert verdicts.main(["--results", str(results), "--scale", "paper", "--out", str(out), "--resamples", "2000"]) == 0
+    text = out.read_text()
+    assert text.startswith("# Results\n\nintro\n\n<!-- verdicts:begin -->\n")
+    assert text.endswith("<!-- verdicts:end -->\n\nafter\n")
+    assert "old table" not in text
+    lines = text.splitlines()
+    cells = [[c.strip() for c in ln.split("|")[1:-1]] for ln in lines if ln.startswith("| ")]
+    summary = {c[0]: c[1] for c in cells if ". " in c[0]}
+    assert summary["1. ToM is better at 0 samples"] == "**reproduced**"
+    assert summary["2. ToM improves with off-policy data"] == "**reproduced**"
+    assert summary["3. MB-OFF and MB-ON do not improve"] == "**not reproduced**"  # mb_off improves by 6, mb_on flat
+    assert summary["4. MB-I reaches ToM with more data"] == "**reproduced**"
+    assert summary["5. PPO needs orders of magnitude more data"] == "**inconclusive**"  # s0_ppo not exported
+    rows = [ln for ln in lines if ln.startswith("| 3 |")]
+    assert "mb_on n=2000 [s0] ≈ mb_on n=0 [s0] | 5 x 20 |" in rows[1] and "**reproduced**" in rows[1]
+    assert "**not reproduced** (differ by more than 2)" in rows[0]
+    assert any("no data: sweep s0_ppo (paper) is not in the export" in ln for ln in lines if ln.startswith("| 5 |"))
+    verdicts.main(["--results", str(results), "--scale", "paper", "--out", str(out), "--resamples", "2000"])
+    assert out.read_text() == text  # regenerated from the same files: no diff
+
+
+def test_an_arm_needs_one_trial_per_seed_and_says_which_keys_tell_them_apart(tmp_path):
+    synthetic_export(tmp_path, {("tom", 0): -26.0}, extra=[{"run_id": "tom-warm", "trial_hash": "hwarm"}])
+    data = verdicts.Results(tmp_path, "paper")
+    with pytest.raises(ValueError, match="more than one trial per seed; they differ in params.planner.starts"):
+        data.arm(verdicts.Arm("tom", 0))
+    warm = data.arm(verdicts.Arm("tom", 0, where=(("params.planner.starts", '["warm"]'),)))
+    assert warm.index.tolist() == [0] and warm.shape == (1, 20)
+    with pytest.raises(LookupError, match="no trials of mb_i n=0"):
+        data.arm(verdicts.Arm("mb_i", 0))
