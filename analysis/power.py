@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from scipy import stats
@@ -128,6 +128,7 @@ def main(argv: list[str] | None = None) -> int:
           f"pilot: {args.results}/{args.scale}")
     for c in verdicts.COMPARISONS:
         try:
+            c = replace(c, a=data.resolve(c.a), b=data.resolve(c.b))  # show the n_samples "max" stands for
             paired = data.paired(c)
         except LookupError as e:
             print(f"{c.finding}\t{c.label}\tno pilot: {e}")
