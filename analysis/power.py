@@ -130,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
         try:
             c = replace(c, a=data.resolve(c.a), b=data.resolve(c.b))  # show the n_samples "max" stands for
             paired = data.paired(c)
-        except LookupError as e:
+        except (LookupError, ValueError) as e:
             print(f"{c.finding}\t{c.label}\tno pilot: {e}")
             continue
         pl = plan(components(paired), max(paired.n_seeds), paired.episodes, c.kind, args.margin, args.effect,

@@ -215,6 +215,9 @@ def evaluate(data: Results, comparisons: list[Comparison] = COMPARISONS, margin:
         except LookupError as e:
             rows.append(Row(c, None, f"no data: {e}"))
             continue
+        except ValueError as e:  # e.g. arms on different test episodes, or an arm with two trials per seed
+            rows.append(Row(c, None, f"cannot compare: {e}"))
+            continue
         result = compare(paired, c.kind, margin, alpha, n_resamples)
         note = ""
         if result.verdict == INCONCLUSIVE:

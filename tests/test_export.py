@@ -198,7 +198,11 @@ def test_an_arm_needs_one_trial_per_seed_and_says_which_keys_tell_them_apart(tmp
     data = verdicts.Results(tmp_path, "paper")
     with pytest.raises(ValueError, match="more than one trial per seed; they differ in params.planner.starts"):
         data.arm(verdicts.Arm("tom", 0))
-    warm = data.arm(verdicts.Arm("tom", 0, where=(("params.planner.starts", '["warm"]'),)))
+    warm_key = (("params.planner.starts", '["warm"]'),)
+    warm = data.arm(verdicts.Arm("tom", 0, where=warm_key))
     assert warm.index.tolist() == [0] and warm.shape == (1, 20)
     with pytest.raises(LookupError, match="no trials of mb_i n=0"):
         data.arm(verdicts.Arm("mb_i", 0))
+    ambiguous = verdicts.Comparison("x", "", verdicts.Arm("tom", 0), verdicts.Arm("tom", 0, where=warm_key))
+    [row] = verdicts.evaluate(data, [ambiguous])  # the table still builds; the row says why it has no result
+    assert row.verdict == "inconclusive" and row.note.startswith("cannot compare: tom n=0 [s0]: more than one trial")
