@@ -20,14 +20,16 @@ import tempfile
 import zipfile
 from collections.abc import Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 from omegaconf import OmegaConf
 
-from analysis.panels import representatives
 from analysis.runs import COLUMNS, EPISODE_REWARDS, IDENTITY, SweepRuns, load_sweep, with_episode_rewards
-from analysis.trajectories import EpisodeSource, TrialEpisodes, middle_episode
+
+if TYPE_CHECKING:  # light imports: the trial launcher calls finished_trials (torch, matplotlib only where drawn)
+    from analysis.trajectories import EpisodeSource, TrialEpisodes
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "results"
@@ -51,8 +53,8 @@ def exported(results: Path, scale: str, name: str) -> bool:
 
 # --- reading an export -----------------------------------------------------------------------------------------
 
-def _read(d: Path) -> tuple[dict, pd.DataFrame, pd.DataFrame]:
-    """(sweep.json, trials with every param, episodes) of one exported sweep directory."""
+def _read_trials(d: Path) -> tuple[dict, pd.DataFrame]:
+    """(sweep.json, trials with every param: its row's and the sweep's constant ones) of an exported sweep."""
     meta = json.loads((d / SWEEP).read_text())
     head = pd.read_csv(d / TRIALS, nrows=0).columns
     types = {c: "str" if c in TEXT or c.startswith(PARAM) else "int64" if c in ("n_samples", "seed") else "float64"
@@ -60,8 +62,13 @@ def _read(d: Path) -> tuple[dict, pd.DataFrame, pd.DataFrame]:
     trials = pd.read_csv(d / TRIALS, dtype=types, keep_default_na=False, na_values={c: [""] for c in head})
     for key, value in meta["params"].items():
         trials[PARAM + key] = value
-    episodes = pd.read_csv(d / EPISODES, dtype={"trial_hash": "str"})
-    return meta, trials, episodes
+    return meta, trials
+
+
+def _read(d: Path) -> tuple[dict, pd.DataFrame, pd.DataFrame]:
+    """(sweep.json, trials with every param, episodes) of one exported sweep directory."""
+    meta, trials = _read_trials(d)
+    return meta, trials, pd.read_csv(d / EPISODES, dtype={"trial_hash": "str"})
 
 
 def load_export(results: Path, name: str, scale: str) -> SweepRuns:
@@ -85,7 +92,7 @@ def finished_trials(results: Path = RESULTS) -> dict[str, dict[str, float]]:
     """
     out: dict[str, dict[str, float]] = {}
     for path in sorted(Path(results).glob(f"*/*/{TRIALS}")):
-        _, trials, _ = _read(path.parent)
+        _, trials = _read_trials(path.parent)
         metrics = [c for c in trials.columns if c not in ("run_id", *IDENTITY) and not c.startswith(PARAM)]
         for _, row in trials.iterrows():
             out[row["trial_hash"]] = {m: float(row[m]) for m in metrics if pd.notna(row[m])}
@@ -101,6 +108,7 @@ class ExportEpisodes:
         self.fallback = fallback
 
     def __call__(self, run_id: str) -> TrialEpisodes:
+        from analysis.trajectories import TrialEpisodes
         from hri_bench.world.scenario import Scenario
 
         path = self.files.get(run_id)
@@ -152,6 +160,8 @@ def _merge(old: tuple[pd.DataFrame, pd.DataFrame] | None, new: tuple[pd.DataFram
 
 def _panels(runs: SweepRuns, trials: pd.DataFrame, uri: str | None, where: Path) -> None:
     """Each learner's representative trial's drawn test episode (the figures' trajectory panels), as npz + yaml."""
+    from analysis.panels import representatives
+    from analysis.trajectories import TrialEpisodes, middle_episode
     from hri_bench import tracking
 
     if uri is None:  # no store to read trajectories from (the export is built from frames alone)
