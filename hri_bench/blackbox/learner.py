@@ -113,8 +113,10 @@ class BlackBoxLearner(TrainedLearner):
             pred.save(out / "model.pt")
             write_json(out / "curve.json", {"pretrain_loss": curve})
 
-        path = self.setup.cache.get_or_build("pretrained", self.pretrain_spec(), build)
-        return Predictor.load(path / "model.pt"), json.loads((path / "curve.json").read_text())["pretrain_loss"]
+        def load(path: Path) -> tuple[Predictor, list[float]]:
+            return Predictor.load(path / "model.pt"), json.loads((path / "curve.json").read_text())["pretrain_loss"]
+
+        return self.setup.cache.get_or_build("pretrained", self.pretrain_spec(), build, load=load)
 
     def train(self, out: Path) -> None:
         cfg = self.training

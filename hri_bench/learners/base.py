@@ -71,8 +71,8 @@ class TrialSetup:
         c = self.cfg
         spec = {"schema": SCHEMA_VERSION, "scenario": c["scenario"], "human": self.data_human_cfg, "data": c["data"],
                 "name": name, "n": int(n), "seed": self.seed, **depends}
-        path = self.cache.get_or_build("data", spec, lambda out: build().save(out / "data.npz"))
-        return Dataset.load(path / "data.npz")
+        return self.cache.get_or_build("data", spec, lambda out: build().save(out / "data.npz"),
+                                       load=lambda path: Dataset.load(path / "data.npz"))
 
     def base_spec(self) -> dict[str, Any]:
         """The config that determines any trained artifact of this trial (not tracking or test settings)."""
@@ -129,8 +129,15 @@ class TrainedLearner(Learner):
     def fit(self) -> Robot:
         cache, spec = self.setup.cache, self.spec()
         self.from_cache = cache.entry(self.kind, spec) is not None  # the model itself (datasets hit the cache too)
-        self.dir = cache.get_or_build(self.kind, spec, self.train)
-        return self.load(self.dir)
+
+        def load(path: Path) -> Robot:  # a verified entry that still cannot be loaded is rebuilt by the cache
+            robot = self.load(path)
+            self.dir = path
+            self.logged_params()  # read them now: a corrupt one is found while the entry can be rebuilt
+            self.curves()
+            return robot
+
+        return cache.get_or_build(self.kind, spec, self.train, load=load)
 
     def _json(self, name: str) -> dict:
         if self.dir is None or not (self.dir / name).exists():

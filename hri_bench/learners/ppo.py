@@ -219,10 +219,8 @@ class PPOLearner(TrainedLearner):
 
     def _save_checkpoint(self, model: PPO, steps: int, summary: dict) -> None:
         """Cache the model after `steps` env steps as the entry of that budget (unless it is there already)."""
-        cache, spec = self.setup.cache, self.spec_for(steps)
-        if cache.root is None or cache.entry(self.kind, spec) is not None:
-            return
-        cache.get_or_build(self.kind, spec, lambda out: save(model, out, summary))
+        # Never waits: if another process is building that budget's entry, it will be there without this copy.
+        self.setup.cache.offer(self.kind, self.spec_for(steps), lambda out: save(model, out, summary))
 
     def load(self, path: Path) -> Robot:
         model = PPO.load(path / "model.zip", device="cpu")
