@@ -25,6 +25,7 @@ env and RNG state needed to continue identically), so sweeps should run the larg
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -81,6 +82,12 @@ class PPOSettings:
         for key, why in RESERVED.items():
             if key in ppo:
                 raise ValueError(f"learner.ppo.{key} cannot be set: {why}")
+        accepted = {p for p in inspect.signature(PPO.__init__).parameters if not p.startswith("_")}
+        accepted -= {"self", "policy", "env"}
+        unknown = sorted(set(ppo) - accepted)
+        if unknown:
+            raise ValueError(f"learner.ppo: unknown key(s) {unknown}: not arguments of stable-baselines3's PPO "
+                             f"(e.g. {', '.join(sorted(accepted)[:6])}, ...)")
         checkpoints = list(cfg.get("checkpoints") or [])
         for c in checkpoints:
             if not isinstance(c, int) or isinstance(c, bool) or c < 0:

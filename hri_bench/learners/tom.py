@@ -58,11 +58,16 @@ class ToMSettings:
         unknown = sorted(set(cfg) - KEYS)
         if unknown:
             raise IRLError(f"learner tom: unknown key(s) {unknown}; known: {', '.join(sorted(KEYS))}")
+        if not isinstance(cfg["prior_mean"], Mapping):
+            raise IRLError(f"learner.prior_mean must be a mapping feature: number, got {cfg['prior_mean']!r}")
         mean = scenario.unbounded(dict(cfg["prior_mean"]))  # control -> effort where the scenario has no bounds
-        names = tuple(tom_reward(scenario, mean).names)  # checks the feature names and values
-        std = cfg["prior_std"]
-        prior = ShapePrior.from_config(names, str(cfg["reference"]), mean,
-                                       dict(std) if isinstance(std, Mapping) else std, DTYPE)
+        try:
+            names = tuple(tom_reward(scenario, mean).names)  # checks the feature names and values
+            std = cfg["prior_std"]
+            prior = ShapePrior.from_config(names, str(cfg["reference"]), mean,
+                                           dict(std) if isinstance(std, Mapping) else std, DTYPE)
+        except (IRLError, ValueError, TypeError) as e:
+            raise IRLError(f"learner (tom) prior_mean / prior_std / reference: {e}") from None
         stride, chunk, reg = cfg["segment_stride"], cfg["derivative_chunk"], cfg["hessian_reg"]
         for key, v in (("segment_stride", stride), ("derivative_chunk", chunk)):
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
@@ -74,7 +79,11 @@ class ToMSettings:
         if set(opt) - known:
             raise IRLError(f"learner tom: unknown optimiser key(s) {sorted(set(opt) - known)}; "
                            f"known: {', '.join(sorted(known))}")
-        return ToMSettings(prior, float(reg), stride, chunk, IRLConfig(**opt))
+        try:
+            optimiser = IRLConfig(**opt)
+        except (IRLError, ValueError, TypeError) as e:
+            raise IRLError(f"learner.optimiser: {e}") from None
+        return ToMSettings(prior, float(reg), stride, chunk, optimiser)
 
 
 @register_learner("tom")
