@@ -11,7 +11,8 @@ defaults:
 n_samples: 0             # executed interaction time steps of data the learner may use (the shared x-axis)
 seed: 0
 n_test_episodes: 50      # fixed test episodes (the harder subset), identical for every trial
-torch_threads: 1         # torch.set_num_threads, first thing in every job
+torch_threads: ${oc.decode:${oc.env:SLURM_CPUS_PER_TASK,1}}   # torch.set_num_threads, first thing in every job:
+                         # a Slurm job's CPUs (cpus_per_task), else 1
 progress: false          # tqdm bars over collection, training and episode steps (single runs; sweeps print joblib's lines)
 resume: true             # in a -m sweep, skip a trial whose hash (hri_bench/resume.py) matches a FINISHED run
 train_human: null        # transfer: the human config the model was trained against (null: the trial's `human`)
@@ -20,6 +21,7 @@ tracking:
   uri: null              # null: sqlite:///<launch dir>/mlflow.db (or $MLFLOW_TRACKING_URI)
   experiment: hri_bench
   plot_episodes: 6       # test episodes drawn in the trajectory plot artifact
+  parent_run: null       # the sweep's parent run id: set for every job of a -m sweep (hri_bench/callbacks.py)
 
 hydra:
   searchpath:              # sweeps/ (one multirun config per figure): `-m +sweep=s0 [scale=paper]`
@@ -41,4 +43,4 @@ hydra:
     chdir: false
     config:
       override_dirname:
-        exclude_keys: [tracking.uri, tracking.experiment]   # paths and names, not trial settings
+        exclude_keys: [tracking.uri, tracking.experiment, tracking.parent_run]   # paths and names, not trial settings

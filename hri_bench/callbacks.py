@@ -1,21 +1,27 @@
 """Hydra callback: the MLflow side of a sweep, in the launching process.
 
-Before workers start it creates the store and the sweep's parent run (on a fresh sqlite database,
-parallel workers race on schema creation: `table metrics already exists`), with the sweep's name,
-scale, overrides, swept values and composed config; workers inherit the parent run id through the
-environment. When the sweep ends it prints one line per trial that failed (or never finished) and a
-count of the trials run and skipped, and ends the parent run FINISHED or FAILED.
+Before workers start it checks the store and creates it and the sweep's parent run (on a fresh sqlite
+database, parallel workers race on schema creation: `table metrics already exists`), with the sweep's name,
+scale, overrides, swept values and composed config. The parent run's id travels in every job's config
+(`tracking.parent_run`, added to the sweep's overrides), so jobs find it on any launcher and under Slurm's
+`--export=NONE`. SIGTERM/SIGINT stop the sweep (hri_bench/signals.py). When the sweep ends it prints one line
+per trial that failed or was killed (from the store and from what the launcher saw, hri_bench/outcomes.py)
+and the counts, ends the parent run FINISHED, FAILED or KILLED, and exits 1 if a trial did not finish.
 """
 
 from __future__ import annotations
 
 import atexit
-import os
 import sys
 from typing import Any
 
 from hydra.experimental.callback import Callback
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict, read_write
+
+from hri_bench import signals
+from hri_bench.outcomes import SWEEP
+
+PARENT_KEY = "tracking.parent_run"
 
 
 def _sweep_identity(config: DictConfig) -> tuple[str | None, str | None]:
@@ -38,8 +44,8 @@ def parent_params(config: DictConfig) -> tuple[str, dict[str, str], dict[str, st
     """Run name, params, tags and config.yaml text of a sweep's parent run."""
     overrides = list(config.hydra.overrides.task)
     sweep, scale = _sweep_identity(config)
-    shown = [o for o in overrides if not o.startswith(("+sweep=", "scale=", "tracking."))]
-    name = f"sweep {sweep} | {scale}" + (f" | {' '.join(shown)}" if shown else "") if sweep else \
+    shown_ = [o for o in overrides if not o.startswith(("+sweep=", "scale=", "tracking."))]
+    name = f"sweep {sweep} | {scale}" + (f" | {' '.join(shown_)}" if shown_ else "") if sweep else \
         "sweep " + (" ".join(overrides) if overrides else "(defaults)")
     swept = _resolved(config.hydra.sweeper.get("params")) or {}
     params = {"sweep.overrides": " ".join(overrides), "sweep.params": str(swept)}
@@ -49,58 +55,107 @@ def parent_params(config: DictConfig) -> tuple[str, dict[str, str], dict[str, st
     return name[:250], params, tags, OmegaConf.to_yaml(OmegaConf.create(_resolved(body)))
 
 
+def pass_parent(config: DictConfig, run_id: str) -> None:
+    """Add `tracking.parent_run=<id>` to the overrides every job of the sweep is composed with."""
+    with read_write(config.hydra), open_dict(config.hydra):
+        config.hydra.overrides.hydra.append(f"{PARENT_KEY}={run_id}")
+
+
 class MlflowSweepCallback(Callback):
-    """One MLflow parent run per sweep; trials (child runs) find it through HRI_BENCH_PARENT_RUN."""
+    """One MLflow parent run per sweep, its id passed to every trial in the trial's config."""
 
     def __init__(self) -> None:
         self.uri: str | None = None
         self.run_id: str | None = None
+        self.handlers: dict[int, object] | None = None
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         from hri_bench import tracking  # mlflow: imported only when a sweep really starts
+        from hri_bench.validation import ConfigError
 
         # Hydra turns a callback's exception into a warning; without the store the workers would race,
         # so a failure here stops the sweep (SystemExit is not swallowed).
         try:
             self.uri = tracking.tracking_uri(config.tracking.uri)
+            tracking.check_store(self.uri)
             name, params, tags, text = parent_params(config)
             self.run_id = tracking.start_parent(self.uri, config.tracking.experiment, name, params, tags)
             tracking.log_text_to(self.uri, self.run_id, text, "sweep_config.yaml")
+        except ConfigError as e:
+            raise SystemExit(f"hri_bench: error: {e}") from None
         except Exception as e:  # noqa: BLE001 - reported and fatal
-            raise SystemExit(f"hri_bench: error: cannot set up the MLflow store for the sweep: {e}") from e
-        os.environ[tracking.PARENT_ENV] = self.run_id
-        # Hydra calls on_multirun_end only when every job succeeded; otherwise the parent ends FAILED here.
-        atexit.register(self._end, failed=True)
+            raise SystemExit(f"hri_bench: error: cannot set up the MLflow store for the sweep: {e}") from None
+        pass_parent(config, self.run_id)
+        SWEEP.reset()
+        self.handlers = signals.install()
+        # Hydra calls on_multirun_end only when the sweep returns; if it raises, the parent ends here.
+        atexit.register(self._end)
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
-        self._end(failed=False)
+        if self._end():
+            raise SystemExit(1)
 
-    def _end(self, failed: bool) -> None:
+    def _end(self) -> bool:
+        """Report, end the parent run; True if a trial failed or was killed (or the report could not be made)."""
         from hri_bench import tracking
 
         if not (self.uri and self.run_id):
-            return
+            return False
+        uri, run_id, self.run_id = self.uri, self.run_id, None
         try:
-            failed = report(self.uri, self.run_id) or failed
-        finally:
-            tracking.end_parent(self.uri, self.run_id, failed=failed)
-            os.environ.pop(tracking.PARENT_ENV, None)
-            self.run_id = None
+            failed = report(uri, run_id)
+        except Exception as e:  # noqa: BLE001 - the store broke during the sweep
+            print(f"hri_bench: error: cannot read the sweep's runs from tracking.uri {uri}: {e}", file=sys.stderr)
+            failed = True
+        stopped = signals.last
+        status = "KILLED" if stopped else "FAILED" if failed else "FINISHED"
+        try:
+            tracking.end_parent(uri, run_id, status, {tracking.STOP_TAG: stopped.name} if stopped else None)
+        except Exception as e:  # noqa: BLE001
+            print(f"hri_bench: error: cannot end the sweep's parent run {run_id}: {e}", file=sys.stderr)
+        signals.restore(self.handlers)
+        return failed or stopped is not None
 
 
 def report(uri: str, parent_id: str) -> bool:
-    """Print a line per failed or unfinished trial of the sweep, then the counts; True if any failed."""
+    """Print a line per failed or killed trial of the sweep, then the counts; True if any did not finish.
+
+    A trial run still RUNNING once the launcher saw every job end belongs to a job that is gone (killed by
+    the scheduler, its node lost): it is marked KILLED here. A job that never opened a run (cancelled while
+    pending, or failing before its run) is reported from the launcher's record.
+    """
     from hri_bench import tracking
     from hri_bench.resume import failure_line
 
     kids = tracking.children(uri, parent_id)
     members = tracking.sweep_members(tracking.get_run(uri, parent_id))
-    ran = {k.run_id for k in kids}
-    bad = [k for k in kids if k.status != "FINISHED"]
-    for k in sorted(bad, key=lambda k: k.name):
-        error = k.tags.get("error", "") if k.status == "FAILED" else f"did not finish (status {k.status})"
-        print(failure_line(k.name, k.tags.get("overrides", ""), error), file=sys.stderr)
-    skipped = sum(run_id not in ran for run_id in members.values())
-    print(f"hri_bench: sweep: {len(kids) - len(bad)} trials finished, {skipped} skipped (already finished), "
-          f"{len(bad)} failed", file=sys.stderr)
-    return bool(bad)
+    seen = {k.tags.get("overrides", "") for k in kids}
+    launcher = {o.overrides: o for o in SWEEP.jobs}
+    failed = killed = 0
+    for k in sorted(kids, key=lambda k: k.name):
+        if k.status == "FINISHED":
+            continue
+        overrides = k.tags.get("overrides", "")
+        error = k.tags.get("error", "")
+        if k.status == "RUNNING":
+            lost = launcher.get(overrides)
+            if not SWEEP.settled:
+                error = "did not finish (status RUNNING)"
+            else:
+                why = lost.error if lost else f"the sweep was {signals.last}" if signals.last else "killed"
+                error = f"its job ended without closing the run ({why})"
+                tracking.mark_killed(uri, k.run_id, error)
+        is_killed = k.status == "KILLED" or (k.status == "RUNNING" and SWEEP.settled)
+        killed += is_killed
+        failed += not is_killed
+        print(failure_line(k.name, overrides, error, "killed" if is_killed else "failed"), file=sys.stderr)
+    for o in SWEEP.jobs:
+        if o.overrides not in seen:  # no run: the job never reached its trial
+            killed += o.status == "killed"
+            failed += o.status != "killed"
+            print(failure_line("", o.overrides, o.error, o.status), file=sys.stderr)
+    finished = sum(k.status == "FINISHED" for k in kids)
+    skipped = sum(run_id not in {k.run_id for k in kids} for run_id in members.values())
+    print(f"hri_bench: sweep: {finished} trials finished, {skipped} skipped (already finished), {failed} failed, "
+          f"{killed} killed", file=sys.stderr)
+    return bool(failed or killed)

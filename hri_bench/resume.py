@@ -32,8 +32,8 @@ def trial_hash(cfg: Mapping[str, Any]) -> str:
     return spec_key(keep)
 
 
-def failure_line(name: str, overrides: str, error: str) -> str:
-    """One line naming a failed trial (run name and its sweep overrides) and its error."""
+def failure_line(name: str, overrides: str, error: str, status: str = "failed") -> str:
+    """One line naming a trial that failed or was killed (run name and its sweep overrides) and why."""
     error = " ".join(error.split()) or "no error recorded (killed?)"
-    where = f"{name} [{overrides}]" if overrides else name
-    return f"hri_bench: trial failed: {where}: {error[:300]}"
+    where = f"{name} [{overrides}]" if name and overrides else name or f"[{overrides}]"
+    return f"hri_bench: trial {status}: {where}: {error[:300]}"

@@ -1,32 +1,55 @@
 """MLflow logging of trials and sweeps. The only module that imports mlflow.
 
 The store is a local sqlite database with an absolute path (default ``<launch dir>/mlflow.db``; MLflow
-3's file store refuses to run). A sweep gets one parent run, created in the launching process before
-workers start; each trial is a child run found through ``HRI_BENCH_PARENT_RUN``.
+3's file store refuses to run), or a tracking server (``http://...``, for clusters). `check_store` fails in
+seconds, with one line, on a store that cannot be used; MLflow's own HTTP retries are bounded below (about
+half a minute of back-off) unless the environment sets them. A sweep gets one parent run, created in the
+launching process before workers start; each trial's config carries its id (``tracking.parent_run``).
+A trial stopped by SIGTERM/SIGINT ends KILLED, tagged ``hri_bench.stop_reason``; one that raises, FAILED.
 """
 
 from __future__ import annotations
 
 import json
+import logging
 import os
+import sqlite3
+import sys
 import time
+import urllib.error
+import urllib.request
 from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from contextlib import closing, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
 os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")  # analysis downloads many small artifacts
+# Bounded retries against a tracking server: 5 retries, back-off 1 + 2 + 4 + 8 + 16 s, 60 s per request
+# (MLflow's defaults, 7 retries at factor 2 and 120 s, keep a trial waiting for many minutes).
+for _key, _value in (("MLFLOW_HTTP_REQUEST_MAX_RETRIES", "5"), ("MLFLOW_HTTP_REQUEST_BACKOFF_FACTOR", "1"),
+                     ("MLFLOW_HTTP_REQUEST_TIMEOUT", "60")):
+    os.environ.setdefault(_key, _value)
 
 import mlflow  # noqa: E402
 from mlflow.entities import Metric, Param, Run, RunTag  # noqa: E402
 from mlflow.tracking import MlflowClient  # noqa: E402
 
+from hri_bench.signals import Stopped  # noqa: E402
+from hri_bench.validation import ConfigError, check_writable_dir  # noqa: E402
+
 if TYPE_CHECKING:
     import pandas as pd
 
-PARENT_ENV = "HRI_BENCH_PARENT_RUN"
+# MLflow logs a failing database call with its whole traceback; the error reaches us and we report it in one line.
+logging.getLogger("mlflow.store.db.utils").setLevel(logging.CRITICAL)
+
+STOP_TAG = "hri_bench.stop_reason"  # the signal that stopped a KILLED run (or sweep)
+# MLflow's own declaration of what an experiment holds (read by some MLflow UI versions; 3.18's UI follows
+# its sidebar toggle instead, see README "Browsing runs").
+KIND_TAG, KIND = "mlflow.experimentKind", "custom_model_development"
+SERVER_TIMEOUT = float(os.environ.get("HRI_BENCH_TRACKING_TIMEOUT", "10"))  # s, the reachability probe
 
 
 def tracking_uri(uri: str | None) -> str:
@@ -48,7 +71,53 @@ def ensure_experiment(uri: str, experiment: str) -> str:
     artifacts = None
     if uri.startswith("sqlite:///"):  # artifacts beside the database, not in ./mlruns (a file-store name)
         artifacts = (Path(uri[len("sqlite:///"):]).parent / "mlartifacts").as_uri()
-    return mlflow.create_experiment(experiment, artifact_location=artifacts)
+    return mlflow.create_experiment(experiment, artifact_location=artifacts, tags={KIND_TAG: KIND})
+
+
+def check_store(uri: str) -> None:
+    """Raise ConfigError (one line naming tracking.uri) unless the store answers and can be written.
+
+    A server is probed once, without retries, at /health; a sqlite file must be a writable database (or
+    creatable); then MLflow itself opens the store (creating a new database's tables).
+    """
+    where = f"tracking.uri {uri}"
+    if uri.startswith(("http://", "https://")):
+        try:
+            with urllib.request.urlopen(uri.rstrip("/") + "/health", timeout=SERVER_TIMEOUT) as r:
+                r.read(100)
+        except urllib.error.HTTPError as e:
+            raise ConfigError(f"{where}: the server answers HTTP {e.code} at /health (not an MLflow tracking "
+                              "server?)") from None
+        except (urllib.error.URLError, OSError) as e:
+            reason = getattr(e, "reason", e)
+            raise ConfigError(f"{where}: no MLflow tracking server answers ({reason})") from None
+    elif uri.startswith("sqlite:///"):
+        _check_sqlite(Path(uri[len("sqlite:///"):]), where)
+    try:
+        MlflowClient(uri).search_experiments(max_results=1)
+    except Exception as e:  # noqa: BLE001 - whatever MLflow or its database driver raises, as one line
+        raise ConfigError(f"{where}: {_first_line(e)}") from None
+
+
+def _check_sqlite(path: Path, where: str) -> None:
+    if path.is_dir():
+        raise ConfigError(f"{where}: {path} is a directory, not a database file")
+    if not path.exists():
+        check_writable_dir(path.parent, where)
+        return
+    try:
+        with closing(sqlite3.connect(f"file:{path}?mode=rw", uri=True, timeout=30, isolation_level=None)) as db:
+            db.execute("BEGIN IMMEDIATE")  # a write, rolled back: fails on a read-only or non-database file
+            db.execute("CREATE TABLE hri_bench_write_probe (x)")
+            db.execute("ROLLBACK")
+    except sqlite3.Error as e:
+        raise ConfigError(f"{where}: {e}") from None
+
+
+def _first_line(e: BaseException) -> str:
+    """An exception as one line: its type and the first line of its message."""
+    text = str(e).strip().splitlines()
+    return f"{type(e).__name__}: {text[0][:300] if text else ''}"
 
 
 def flatten(cfg: Mapping[str, Any], prefix: str = "") -> dict[str, str]:
@@ -73,8 +142,17 @@ def start_parent(uri: str, experiment: str, name: str, params: Mapping[str, str]
     return run.info.run_id
 
 
-def end_parent(uri: str, run_id: str, failed: bool = False) -> None:
-    MlflowClient(uri).set_terminated(run_id, status="FAILED" if failed else "FINISHED")
+def end_parent(uri: str, run_id: str, status: str = "FINISHED", tags: Mapping[str, str] | None = None) -> None:
+    """End a sweep's parent run FINISHED, FAILED or KILLED (with tags, e.g. the stop reason)."""
+    client = MlflowClient(uri)
+    if tags:
+        client.log_batch(run_id, tags=[RunTag(k, v) for k, v in tags.items()])
+    client.set_terminated(run_id, status=status)
+
+
+def mark_killed(uri: str, run_id: str, reason: str) -> None:
+    """End a trial run left RUNNING by a job that is gone (killed by the scheduler, its node lost)."""
+    _close(MlflowClient(uri), run_id, "KILLED", {"error": reason[:5000], STOP_TAG: "job ended"})
 
 
 def _log_params(client: MlflowClient, run_id: str, params: Mapping[str, str]) -> None:
@@ -134,26 +212,39 @@ class TrialLogger:
 
 
 @contextmanager
-def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str]) -> Iterator[TrialLogger]:
-    """An MLflow run for one trial, child of the sweep's parent run when there is one.
+def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str],
+              parent: str | None = None) -> Iterator[TrialLogger]:
+    """An MLflow run for one trial, child of the sweep's parent run `parent` when there is one.
 
-    The run ends FINISHED, or FAILED (with the error as a tag) if the trial raises.
+    The run ends FINISHED; KILLED (tags `hri_bench.stop_reason` = the signal, `error`) if SIGTERM/SIGINT stop
+    it (hri_bench/signals.py); FAILED (the error as a tag) if the trial raises.
     """
     exp_id = ensure_experiment(uri, experiment)
     client = MlflowClient(uri)
     all_tags = dict(tags)
-    parent = os.environ.get(PARENT_ENV)
     if parent:
         all_tags["mlflow.parentRunId"] = parent
     run = client.create_run(exp_id, run_name=name, tags=all_tags)
-    logger = TrialLogger(client, run.info.run_id)
+    run_id = run.info.run_id
+    logger = TrialLogger(client, run_id)
     try:
         yield logger
-    except BaseException as e:
-        client.set_tag(run.info.run_id, "error", f"{type(e).__name__}: {e}"[:5000])
-        client.set_terminated(run.info.run_id, status="FAILED")
+    except Stopped as e:
+        _close(client, run_id, "KILLED", {"error": str(e), STOP_TAG: e.name})
         raise
-    client.set_terminated(run.info.run_id, status="FINISHED")
+    except BaseException as e:
+        _close(client, run_id, "FAILED", {"error": f"{type(e).__name__}: {e}"[:5000]})
+        raise
+    client.set_terminated(run_id, status="FINISHED")
+
+
+def _close(client: MlflowClient, run_id: str, status: str, tags: Mapping[str, str]) -> None:
+    """End a run that did not finish; a store that fails now must not hide the trial's own error."""
+    try:
+        client.log_batch(run_id, tags=[RunTag(k, v) for k, v in tags.items()])
+        client.set_terminated(run_id, status=status)
+    except Exception as e:  # noqa: BLE001
+        print(f"hri_bench: error: cannot mark run {run_id} {status}: {_first_line(e)}", file=sys.stderr)
 
 
 # --- Sweeps: resume, membership, failure reports (hri_bench/__main__.py, hri_bench/callbacks.py) ---------------
@@ -194,9 +285,8 @@ def find_finished(uri: str, experiment: str, trial_hash: str) -> RunInfo | None:
     return found[0] if found else None
 
 
-def note_trial(uri: str, trial_hash: str, run_id: str) -> None:
+def note_trial(uri: str, parent: str | None, trial_hash: str, run_id: str) -> None:
     """Record on the sweep's parent run (if any) which run holds this trial: run here, or skipped as finished."""
-    parent = os.environ.get(PARENT_ENV)
     if parent:
         MlflowClient(uri).set_tag(parent, TRIAL_TAG + trial_hash, run_id)
 

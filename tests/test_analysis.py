@@ -136,18 +136,17 @@ def test_a_sweep_runs_again_unless_its_last_run_finished_with_the_same_overrides
 
 # --- from the store -------------------------------------------------------------------------------------------
 
-def _store_a_sweep(uri: str, monkeypatch) -> str:
+def _store_a_sweep(uri: str) -> str:
     """A finished s0 sweep of two trials, logged as __main__ and the callback log them; returns the parent id."""
     from hri_bench import tracking
 
     parent = tracking.start_parent(uri, "hri_bench", "sweep s0 | smoke", {"sweep.overrides": "+sweep=s0"},
                                    {"sweep": "s0", "scale": "smoke"})
-    monkeypatch.setenv(tracking.PARENT_ENV, parent)
     for learner, reward in (("tom", -30.0), ("mb_i", -35.0)):
         tags = {"trial_hash": learner, "learner": learner, "human": "default", "train_human": "default",
                 "scenario": "merge", "n_samples": "200", "seed": "0", "sweep": "s0", "scale": "smoke"}
-        with tracking.trial_run(uri, "hri_bench", f"{learner} | default | n=200 | seed=0", tags) as log:
-            tracking.note_trial(uri, learner, log.run_id)
+        with tracking.trial_run(uri, "hri_bench", f"{learner} | default | n=200 | seed=0", tags, parent) as log:
+            tracking.note_trial(uri, parent, learner, log.run_id)
             log.metrics({"test_reward": reward})
             log.npz(synthetic_episodes(learner).arrays, "trajectories.npz")
             log.text(OmegaConf.to_yaml({"scenario": SCENARIO_CFG}), "config.yaml")
@@ -155,9 +154,9 @@ def _store_a_sweep(uri: str, monkeypatch) -> str:
     return parent
 
 
-def test_figures_are_drawn_from_the_store_and_logged_to_the_sweeps_parent_run(tmp_path, monkeypatch, capsys):
+def test_figures_are_drawn_from_the_store_and_logged_to_the_sweeps_parent_run(tmp_path, capsys):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
-    parent = _store_a_sweep(uri, monkeypatch)
+    parent = _store_a_sweep(uri)
     out = tmp_path / "figures"
     code = analysis_main(["--no-run", "--figures", "s0,aggressive", "--tracking-uri", uri, "--out", str(out)])
     err = capsys.readouterr().err

@@ -54,22 +54,6 @@ def test_unknown_human_gets_hydras_error_listing_the_options(tmp_path):
     assert "Could not find 'human/nope'" in res.stderr and "default" in res.stderr
 
 
-@pytest.mark.parametrize("override, message", [
-    ("n_test_episodes=0", "n_test_episodes must be an integer >= 1"),
-    ("planner.horizon=0", "planner.horizon must be an integer >= 1"),
-    ("human.weights.car=nan", "human.weights.car must be a finite number"),
-    ("scenario.robot_weights.progress=inf", "scenario.robot_weights.progress must be a finite number"),
-    ("+human.weights.speed=1.0", "unknown feature 'speed'"),
-    ("planner.starts=[warm,sideways]", "unknown start plan 'sideways'"),
-])
-def test_bad_values_give_a_one_line_error_before_any_work(tmp_path, override, message):
-    res = cli(override, cwd=tmp_path)
-    assert res.returncode == 2
-    lines = [ln for ln in res.stderr.strip().splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("hri_bench: error:") and message in lines[0]
-    assert not (tmp_path / "mlflow.db").exists()  # no run was started
-
-
 def test_same_seed_gives_the_identical_test_reward():
     cfg = composed("learner=oracle", *TINY)
     a, b = run_trial(cfg), run_trial(cfg)

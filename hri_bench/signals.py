@@ -1,0 +1,76 @@
+"""SIGTERM and SIGINT as an exception, so that a stopped trial or sweep still closes its MLflow run.
+
+Cluster schedulers stop jobs with SIGTERM (scancel, time limits, pre-emption), and Python's default for it
+ends the process at once: the trial's run would stay RUNNING for good. Inside `stop_on_signals()` either
+signal raises `Stopped`, which `tracking.trial_run` turns into a KILLED run tagged with the signal; further
+signals are ignored while that clean-up runs.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+SIGNALS = (signal.SIGTERM, signal.SIGINT)
+last: Stopped | None = None  # the last signal this process was stopped by (read by the sweep's parent run)
+
+
+class Stopped(BaseException):
+    """The process received SIGTERM or SIGINT (a BaseException, like KeyboardInterrupt: no `except Exception`
+    on the way swallows it)."""
+
+    def __init__(self, signum: int) -> None:
+        self.signum = signum
+        super().__init__(f"stopped by {self.name}")
+
+    @property
+    def name(self) -> str:
+        return signal.Signals(self.signum).name
+
+    @property
+    def exit_code(self) -> int:
+        """The shell's convention for a process ended by this signal."""
+        return 128 + self.signum
+
+
+def _raise(signum: int, frame: object) -> None:
+    global last
+    for s in SIGNALS:  # once: the handlers that close runs must not be interrupted in turn
+        signal.signal(s, signal.SIG_IGN)
+    last = Stopped(signum)
+    raise last
+
+
+def install() -> dict[int, object] | None:
+    """Make SIGTERM/SIGINT raise `Stopped` from now on; returns the previous handlers (None off the main thread,
+    where Python cannot set handlers: the process's main thread then keeps its own)."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    previous = {s: signal.getsignal(s) for s in SIGNALS}
+    for s in SIGNALS:
+        signal.signal(s, _raise)
+    return previous
+
+
+def restore(previous: dict[int, object] | None) -> None:
+    """Put back the handlers `install` replaced."""
+    for s, handler in (previous or {}).items():
+        if handler is not None:  # None: a handler set outside Python, which cannot be put back
+            signal.signal(s, handler)  # type: ignore[arg-type]
+
+
+@contextmanager
+def stop_on_signals() -> Iterator[None]:
+    """SIGTERM/SIGINT raise `Stopped` inside the block; the previous handlers are back after it."""
+    previous = install()
+    try:
+        yield
+    finally:
+        restore(previous)
+
+
+class TrialStopped(RuntimeError):
+    """A sweep's trial ended by a signal (its run is KILLED), raised as an ordinary exception so that the
+    launcher records it as that trial's outcome and the other trials go on."""
