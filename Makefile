@@ -10,7 +10,7 @@ SCALE     ?= smoke
 # Extra Hydra overrides for every sweep, e.g. OVERRIDES="hydra.launcher.n_jobs=8" or "learner=oracle".
 OVERRIDES ?=
 
-.PHONY: install demo figures test bench lint ui clean
+.PHONY: install demo figures test test-cluster bench lint ui clean
 
 install: $(STAMP)
 
@@ -32,6 +32,13 @@ figures: install
 
 test: install
 	$(BIN)/python -m pytest -q
+
+# Sweeps on a real Slurm cluster: a single-node one on this machine (root; Debian's slurm-wlm, munge, slurmdbd
+# and MariaDB, installed if missing), then tests/test_cluster.py, then down again (KEEP_CLUSTER=1 keeps it up).
+test-cluster: install
+	scripts/slurm_cluster.sh up
+	$(BIN)/python -m pytest -q -m cluster tests/test_cluster.py; rc=$$?; \
+	  if [ -z "$(KEEP_CLUSTER)" ]; then scripts/slurm_cluster.sh down; fi; exit $$rc
 
 bench: install
 	$(BIN)/python benchmarks/bench_planner.py

@@ -6,13 +6,14 @@ task that ended without one (``scancel``, a time limit, out of memory, a lost no
 as failed. This launcher waits for every task, and turns each into a finished, failed or killed trial
 (hri_bench/launchers.py records it for the sweep's report). If the launching process itself is stopped
 (SIGTERM/SIGINT), it cancels the sweep's jobs. The steps of a job run with ``srun --export=ALL`` so that
-submitit finds its variables even when the job is submitted with ``--export=NONE`` (the trial finds its
-parent run in its config, not the environment).
+submitit finds its variables even when the job is submitted with ``--export=NONE``; the trial finds its
+parent run in its config, and the one variable the config reads (the sweeps' search path) comes with the job.
 """
 
 from __future__ import annotations
 
 import logging
+import os
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -34,6 +35,8 @@ except ImportError:  # the `slurm` extra is not installed: hydra/launcher=slurm 
 log = logging.getLogger(__name__)
 POLL_S = 2.0  # how often the launcher looks for finished tasks (result files; sacct at most as submitit allows)
 # Slurm states of a task that was stopped from outside (its trial is reported killed, not failed).
+# Variables the jobs' config needs (conf/config.yaml's sweeps search path), passed even under --export=NONE.
+CONFIG_ENV = ("HRI_BENCH_SWEEPS",)
 KILLED_STATES = ("CANCELLED", "TIMEOUT", "PREEMPTED", "NODE_FAIL", "OUT_OF_MEMORY", "DEADLINE", "BOOT_FAIL")
 
 
@@ -79,8 +82,15 @@ if SlurmLauncher is not None:
             executor.update_parameters(**params)
             return executor
 
+        def __call__(self, *args: Any, **kwargs: Any) -> JobReturn:
+            """In the job: the launching process's config variables first, then the plugin's job."""
+            for k, v in getattr(self, "config_env", {}).items():
+                os.environ.setdefault(k, v)
+            return super().__call__(*args, **kwargs)
+
         def launch(self, job_overrides: Sequence[Sequence[str]], initial_job_idx: int) -> Sequence[JobReturn]:
             assert self.config is not None
+            self.config_env = {k: os.environ[k] for k in CONFIG_ENV if k in os.environ}
             executor = self.executor()
             sweep_dir = Path(str(self.config.hydra.sweep.dir))
             sweep_dir.mkdir(parents=True, exist_ok=True)
