@@ -22,7 +22,8 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q -e '.[dev]'
 	touch $(STAMP)
 
-# The demo: the smoke s0 sweep (ToM and the black-box learners at 0 and 50 samples, one seed) and its figure.
+# The demo: figure s0's two smoke sweeps (s0: ToM and the black-box learners at 0 and 50 samples, one seed;
+# s0_ppo: PPO at two budgets) and the figure.
 demo: install
 	$(BIN)/python -m analysis --scale smoke --figures s0 -- $(OVERRIDES)
 	@echo "Figure in $(CURDIR)/figures/s0.png; runs in $(CURDIR)/mlflow.db: 'make ui' to browse them."
@@ -51,7 +52,10 @@ bench: install
 lint: install
 	$(BIN)/ruff check .
 
+# MLflow 3.18's UI opens an experiment on its GenAI view (no runs there): the printed link opens the runs.
 ui: install
+	@$(BIN)/python -c "from hri_bench.tracking import runs_url; print('Runs:', runs_url('sqlite:///$(CURDIR)/mlflow.db', \
+	  'hri_bench', 'http://127.0.0.1:$(PORT)'), '(the UI takes 20-50 s to start)')"
 	$(BIN)/mlflow ui --backend-store-uri sqlite:///$(CURDIR)/mlflow.db --host 127.0.0.1 --port $(PORT)
 
 clean:

@@ -74,6 +74,14 @@ def ensure_experiment(uri: str, experiment: str) -> str:
     return mlflow.create_experiment(experiment, artifact_location=artifacts, tags={KIND_TAG: KIND})
 
 
+def runs_url(uri: str, experiment: str, ui: str = "http://127.0.0.1:5000") -> str:
+    """The MLflow UI's page of an experiment's training runs (3.18 opens an experiment on its GenAI traces view
+    unless the URL asks for the machine-learning one); the experiment list if it does not exist yet."""
+    exp = MlflowClient(uri).get_experiment_by_name(experiment)
+    where = f"experiments/{exp.experiment_id}/runs" if exp else "experiments"
+    return f"{ui.rstrip('/')}/#/{where}?workflowType=machine_learning"
+
+
 def check_store(uri: str) -> None:
     """Raise ConfigError (one line naming tracking.uri) unless the store answers and can be written.
 

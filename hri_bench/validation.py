@@ -185,6 +185,34 @@ def data_rules(n_lanes: int) -> list[tuple[str, Check]]:
             (f"{off}.robot_speed", interval(low=0)), (f"{off}.human_speed", interval(low=0))]
 
 
+def number_or_mapping() -> Check:
+    """One finite number, or a mapping of them (e.g. a prior std for all features or per feature)."""
+    def check(path: str, v: Any) -> None:
+        (mapping(number()) if isinstance(v, Mapping) else number())(path, v)
+    return check
+
+
+def strings() -> Check:
+    """A non-empty list of non-empty strings."""
+    def check(path: str, v: Any) -> None:
+        if not isinstance(v, list | tuple) or not v or not all(isinstance(x, str) and x for x in v):
+            _fail(path, "a non-empty list of names", v)
+    return check
+
+
+_BLACK_BOX = [("learner.network", mapping()), ("learner.training", mapping())]
+_ROUNDS = [*_BLACK_BOX, ("learner.schedule", mapping())]
+# The built-in learners' sections (their modules check the values inside; a plugin learner checks its own).
+LEARNER_RULES: dict[str, list[tuple[str, Check]]] = {
+    "tom": [("learner.prior_mean", mapping(number())), ("learner.prior_std", number_or_mapping()),
+            ("learner.reference", text()), ("learner.optimiser", mapping()), ("learner.hessian_reg", number(low=0)),
+            ("learner.segment_stride", integer(1)), ("learner.derivative_chunk", integer(1))],
+    "mb_off": _BLACK_BOX, "mb_on": _ROUNDS, "mb_i": _ROUNDS, "mb_n": [*_ROUNDS, *human_rules("learner.unmodified")],
+    "ppo": [("learner.policy", text()), ("learner.ppo", optional(mapping())), ("learner.env", optional(mapping())),
+            ("learner.n_envs", integer(1)), ("learner.rollout_steps", integer(1))],
+}
+
+
 def rules(cfg: Mapping) -> list[tuple[str, Check]]:
     """Every rule, in order: a section is checked before the keys inside it."""
     top: list[tuple[str, Check]] = [
@@ -195,9 +223,11 @@ def rules(cfg: Mapping) -> list[tuple[str, Check]]:
         ("tracking.plot_episodes", optional(integer(0))), ("tracking.parent_run", optional(text())),
         *human_rules("human"), ("train_human", optional(mapping())),
         *scenario_rules(),
-        ("planner", mapping()), ("planner.horizon", integer(1)),
+        ("planner", mapping()), ("planner.horizon", integer(1)), ("planner.starts", strings()),
         ("learner", mapping()), ("learner.name", text()),
     ]
+    learner = at(cfg, "learner.name") if isinstance(at(cfg, "learner"), Mapping) else None
+    top += LEARNER_RULES.get(learner, []) if isinstance(learner, str) else []
     if isinstance(at(cfg, "train_human"), Mapping):
         top += human_rules("train_human")
     road = at(cfg, "scenario.road") if isinstance(at(cfg, "scenario"), Mapping) else None

@@ -80,6 +80,9 @@ def test_one_trial_logs_config_metrics_and_plot_to_a_local_sqlite_store(tmp_path
         params = dict(c.execute("SELECT key, value FROM params"))
     assert {"test_reward", "merge_front_rate", "collisions", "offroad", "wall_time", "episode_reward"} <= metrics
     assert params["learner.name"] == "constant_velocity" and params["planner.horizon"] == "5"
+    with sqlite3.connect(db) as c:  # MLflow's own word for a training (not GenAI) experiment
+        kind = dict(c.execute("SELECT key, value FROM experiment_tags"))["mlflow.experimentKind"]
+    assert kind == "custom_model_development"
     artifacts = {p.name for p in (tmp_path / "mlartifacts").rglob("*") if p.is_file()}
     assert {"trajectories.png", "config.yaml", "episodes.json"} <= artifacts
 

@@ -201,7 +201,7 @@ def test_failing_trials_are_reported_and_do_not_stop_the_others(tmp_path):
 
 @pytest.mark.slow
 def test_submitit_local_launcher_runs_a_sweep(tmp_path):
-    pytest.importorskip("hydra_plugins.hydra_submitit_launcher", reason="pip install 'hri_bench[slurm]'")
+    pytest.importorskip("hydra_plugins.hydra_submitit_launcher", reason="pip install -e '.[slurm]'")
     res = cli("-m", "hydra/launcher=submitit_local", *FAST, "seed=0,1", cwd=tmp_path, timeout=900)
     assert res.returncode == 0, res.stderr[-3000:]
     db = tmp_path / "mlflow.db"

@@ -82,6 +82,9 @@ class PPOSettings:
         for key, why in RESERVED.items():
             if key in ppo:
                 raise ValueError(f"learner.ppo.{key} cannot be set: {why}")
+        policy = str(cfg.get("policy", "MlpPolicy"))
+        if policy not in PPO.policy_aliases:
+            raise ValueError(f"learner.policy: unknown policy {policy!r}; known: {', '.join(sorted(PPO.policy_aliases))}")
         accepted = {p for p in inspect.signature(PPO.__init__).parameters if not p.startswith("_")}
         accepted -= {"self", "policy", "env"}
         unknown = sorted(set(ppo) - accepted)
