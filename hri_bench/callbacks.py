@@ -121,8 +121,9 @@ def report(uri: str, parent_id: str) -> bool:
     """Print a line per failed or killed trial of the sweep, then the counts; True if any did not finish.
 
     A trial run still RUNNING once the launcher saw every job end belongs to a job that is gone (killed by
-    the scheduler, its node lost): it is marked KILLED here. A job that never opened a run (cancelled while
-    pending, or failing before its run) is reported from the launcher's record.
+    the scheduler, its node lost): it is marked KILLED here. A trial with a FINISHED run counts as finished
+    whatever its other runs under this parent say (a pre-empted job that Slurm requeued). A job that never
+    opened a run (cancelled while pending, or failing before its run) is reported from the launcher's record.
     """
     from hri_bench import tracking
     from hri_bench.resume import failure_line
@@ -132,8 +133,9 @@ def report(uri: str, parent_id: str) -> bool:
     seen = {k.tags.get("overrides", "") for k in kids}
     launcher = {o.overrides: o for o in SWEEP.jobs}
     failed = killed = 0
+    done = {k.tags.get("trial_hash") for k in kids if k.status == "FINISHED"}
     for k in sorted(kids, key=lambda k: k.name):
-        if k.status == "FINISHED":
+        if k.status == "FINISHED" or k.tags.get("trial_hash") in done:  # e.g. a requeued job finished it later
             continue
         overrides = k.tags.get("overrides", "")
         error = k.tags.get("error", "")
@@ -154,7 +156,7 @@ def report(uri: str, parent_id: str) -> bool:
             killed += o.status == "killed"
             failed += o.status != "killed"
             print(failure_line("", o.overrides, o.error, o.status), file=sys.stderr)
-    finished = sum(k.status == "FINISHED" for k in kids)
+    finished = len(done)
     skipped = sum(run_id not in {k.run_id for k in kids} for run_id in members.values())
     print(f"hri_bench: sweep: {finished} trials finished, {skipped} skipped (already finished), {failed} failed, "
           f"{killed} killed", file=sys.stderr)

@@ -240,6 +240,9 @@ def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str],
     except Stopped as e:
         _close(client, run_id, "KILLED", {"error": str(e), STOP_TAG: e.name})
         raise
+    except (SystemExit, KeyboardInterrupt) as e:  # asked to stop (e.g. submitit requeueing a pre-empted job)
+        _close(client, run_id, "KILLED", {"error": f"{type(e).__name__}: {e}"[:5000], STOP_TAG: type(e).__name__})
+        raise
     except BaseException as e:
         _close(client, run_id, "FAILED", {"error": f"{type(e).__name__}: {e}"[:5000]})
         raise

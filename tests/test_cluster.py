@@ -162,3 +162,23 @@ def test_a_cancelled_task_costs_only_its_own_trial_and_a_resume_runs_it_again(se
     assert by_seed(rerun) == {"1": "FINISHED"}
     members = {k: v for k, v in parents[1].data.tags.items() if k.startswith("trial.")}
     assert len(members) == 3 and {trials[i].info.run_id for i in range(len(trials))} >= set(members.values())
+
+
+def test_sigterm_to_the_launching_process_cancels_the_sweeps_jobs_and_their_runs_end_killed(server, tmp_path):
+    args = [*SLOW, "seed=0,1,2", f"tracking.uri={server}", "tracking.experiment=stopped"]
+    with open(tmp_path / "launcher.log", "w") as log:
+        proc = subprocess.Popen(command(*args), cwd=tmp_path, stdout=log, stderr=subprocess.STDOUT, text=True)
+    deadline = time.monotonic() + 600
+    while list(by_seed(store(server, "stopped")[1]).values()).count("RUNNING") < 2:
+        assert proc.poll() is None and time.monotonic() < deadline, (tmp_path / "launcher.log").read_text()[-3000:]
+        time.sleep(0.5)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=300) == 143
+    out = (tmp_path / "launcher.log").read_text()
+    assert "hri_bench: error: sweep stopped by SIGTERM" in out and "Traceback" not in out
+    job = array_job(out)
+    assert {state for _, state in sacct(job).values()} == {"CANCELLED"}  # none left running
+    [parent], trials = store(server, "stopped")
+    assert parent.info.status == "KILLED" and parent.data.tags["hri_bench.stop_reason"] == "SIGTERM"
+    assert set(by_seed(trials).values()) == {"KILLED"} and len(trials) == 2  # the third never started
+    assert {r.data.tags["hri_bench.stop_reason"] for r in trials} == {"SIGTERM"}  # each closed its own run

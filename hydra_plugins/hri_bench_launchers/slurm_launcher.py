@@ -33,6 +33,7 @@ except ImportError:  # the `slurm` extra is not installed: hydra/launcher=slurm 
     SlurmLauncher = None  # type: ignore[assignment,misc]
 
 log = logging.getLogger(__name__)
+CANCEL_WAIT_S = 40.0  # after cancelling a stopped sweep's jobs: Slurm's KillWait (30 s) and a margin
 POLL_S = 2.0  # how often the launcher looks for finished tasks (result files; sacct at most as submitit allows)
 # Slurm states of a task that was stopped from outside (its trial is reported killed, not failed).
 # Variables the jobs' config needs (conf/config.yaml's sweeps search path), passed even under --export=NONE.
@@ -106,15 +107,16 @@ if SlurmLauncher is not None:
             except Stopped:
                 for job in jobs:
                     job.cancel(check=False)
+                wait(jobs, limit_s=CANCEL_WAIT_S)  # their trials close their own runs (SIGTERM) meanwhile
                 SWEEP.settled = True
                 raise
             return settle([collect(job, o) for job, o in zip(jobs, job_overrides, strict=True)])
 
 
-def wait(jobs: Sequence[Any]) -> None:
-    """Until every task has ended, whatever the others do (a cancelled task ends only itself)."""
-    pending = list(jobs)
-    while pending:
-        pending = [job for job in pending if not job.done()]
+def wait(jobs: Sequence[Any], limit_s: float | None = None) -> None:
+    """Until every task has ended, whatever the others do (a cancelled task ends only itself), or `limit_s`."""
+    pending, deadline = list(jobs), None if limit_s is None else time.monotonic() + limit_s
+    while pending and (deadline is None or time.monotonic() < deadline):
+        pending = [job for job in pending if not job.done(force_check=deadline is not None)]
         if pending:
             time.sleep(POLL_S)
