@@ -37,7 +37,7 @@ test: install
 # Sweeps on a real Slurm cluster: a single-node one on this machine (root; Debian's slurm-wlm, munge, slurmdbd
 # and MariaDB, installed if missing), then tests/test_cluster.py, then down again (KEEP_CLUSTER=1 keeps it up).
 test-cluster: install
-	scripts/slurm_cluster.sh up
+	scripts/slurm_cluster.sh up || { scripts/slurm_cluster.sh down; exit 1; }
 	$(BIN)/python -m pytest -q -m cluster tests/test_cluster.py; rc=$$?; \
 	  if [ -z "$(KEEP_CLUSTER)" ]; then scripts/slurm_cluster.sh down; fi; exit $$rc
 
