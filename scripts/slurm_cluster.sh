@@ -164,6 +164,7 @@ up() {
     started slurmd $!
     wait_for 60 "the node to be idle" sh -c 'sinfo -h -N -o %t | grep -qx idle'
     timeout 60 srun -N1 -n1 -t 1 true || die "a test job (srun true) did not run (logs in $STATE)"
+    wait_for 60 "the node to be idle after the test job" sh -c 'sinfo -h -N -o %t | grep -qx idle'
     say "up: $(sinfo -h -o '%P %D %c %m %t' | head -1) (partition nodes cpus memory state); state in $STATE"
 }
 

@@ -32,7 +32,7 @@ SLURM = ["hydra/launcher=slurm", "hydra.launcher.mem_gb=1", "hydra.launcher.time
 @pytest.fixture(scope="module", autouse=True)
 def cluster() -> None:
     res = subprocess.run(["sinfo", "-h", "-o", "%t"], capture_output=True, text=True)
-    if res.returncode != 0 or "idle" not in res.stdout and "mix" not in res.stdout:
+    if res.returncode != 0 or not {"idle", "mix", "alloc", "comp"} & set(res.stdout.split()):
         pytest.fail(f"no Slurm cluster answers (sinfo: {res.stdout.strip() or res.stderr.strip()}): run "
                     "scripts/slurm_cluster.sh up, or make test-cluster")
 
