@@ -9,9 +9,10 @@
 #
 # Root only (it writes /etc/slurm and starts daemons). slurmdbd (Slurm's accounting, over MariaDB) is there
 # because submitit asks `sacct` for the state of a job that ended without a result (a cancelled task): without
-# accounting every poll warns and such a job is never seen to end. MariaDB runs as a private instance (its own
-# data directory, socket and port) that leaves any system database alone. State, logs and the list of what
-# was started: $HRI_SLURM_STATE (default /var/lib/hri_bench-slurm).
+# accounting every poll warns, and submitit's code counts the state it then gets (UNKNOWN) as not finished.
+# MariaDB runs as a private instance (its own data directory, socket and port) that leaves any system
+# database alone. State, logs and the list of what was started: $HRI_SLURM_STATE (default
+# /var/lib/hri_bench-slurm).
 set -euo pipefail
 
 STATE=${HRI_SLURM_STATE:-/var/lib/hri_bench-slurm}
