@@ -81,10 +81,20 @@ def array_job(text: str) -> str:
 
 
 def sacct(job: str) -> dict[str, tuple[str, str]]:
-    """task id -> (job name, state) of an array job, from Slurm's accounting."""
-    out = subprocess.run(["sacct", "-n", "-X", "-P", "-j", job, "-o", "JobID,JobName,State"], capture_output=True,
-                         text=True, check=True).stdout
-    return {i: (name, state.split()[0]) for i, name, state in (ln.split("|") for ln in out.splitlines() if ln)}
+    """task id -> (job name, final state) of an array job, from Slurm's accounting.
+
+    A task's result file is written before its process exits, so accounting may still say RUNNING (or
+    COMPLETING) for a moment after the launcher has every result: wait for the final states.
+    """
+    deadline = time.monotonic() + 120
+    while True:
+        out = subprocess.run(["sacct", "-n", "-X", "-P", "-j", job, "-o", "JobID,JobName,State"], capture_output=True,
+                             text=True, check=True).stdout
+        tasks = {i: (name, state.split()[0]) for i, name, state in (ln.split("|") for ln in out.splitlines() if ln)}
+        if not {"PENDING", "RUNNING", "COMPLETING"} & {state for _, state in tasks.values()}:
+            return tasks
+        assert time.monotonic() < deadline, f"job {job} not finished in Slurm's accounting: {tasks}"
+        time.sleep(1)
 
 
 def store(uri: str, experiment: str) -> tuple[list, list]:
