@@ -232,7 +232,11 @@ def rules(cfg: Mapping) -> list[tuple[str, Check]]:
         top += human_rules("train_human")
     road = at(cfg, "scenario.road") if isinstance(at(cfg, "scenario"), Mapping) else None
     centres = road.get("centres") if isinstance(road, Mapping) else None
-    return top + data_rules(len(centres) if isinstance(centres, list | tuple) else 0)
+    n_lanes = len(centres) if isinstance(centres, list | tuple) else 0
+    lanes = indices(n_lanes, "lane indices")
+    top += [("scenario.robot_lane", integer(0, n_lanes - 1)), ("scenario.trucks.lanes", lanes),
+            ("scenario.train.human_lanes", lanes), ("scenario.test.human_lanes", lanes)]
+    return top + data_rules(n_lanes)
 
 
 def validate(cfg: Mapping) -> None:

@@ -112,7 +112,7 @@ def test_unknown_learner_gets_hydras_error(tmp_path, override, message):
 @pytest.mark.parametrize("override, message", [
     ("human.horizon=0", "human.horizon must be an integer >= 1"),
     ("scenario.friction=nan", "scenario.friction must be a finite number"),
-    ("scenario.robot_lane=7", "scenario lane index 7"),
+    ("scenario.robot_lane=7", "scenario.robot_lane must be an integer in [0, 2], got 7"),
     ("+planner.bogus=1", "planner: unknown key(s) ['bogus']"),
     ("planner.min_curvature=0", "planner.min_curvature must be > 0"),
 ])

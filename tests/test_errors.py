@@ -64,12 +64,12 @@ BAD_INPUT = [
     # the scenario
     (["scenario.dt=0"], "scenario.dt must be a finite number > 0, got 0"),
     (["scenario.friction=nan"], "scenario.friction must be a finite number >= 0, got nan"),
-    (["scenario.robot_lane=7"], "scenario lane index 7"),
+    (["scenario.robot_lane=7"], "scenario.robot_lane must be an integer in [0, 2], got 7"),
     (["scenario.episode_steps=0"], "scenario.episode_steps must be an integer >= 1, got 0"),
     (["scenario.road.centres=[]"], "scenario.road.centres must be a non-empty increasing list of finite numbers"),
     (["scenario.road.lane_width=0"], "scenario.road.lane_width must be a finite number > 0, got 0"),
     (["scenario.trucks=null"], "scenario.trucks must be a mapping (key: value), got None"),
-    (["scenario.trucks.lanes=[5]"], "scenario lane index 5 (trucks.lanes) is not a lane (0..2)"),
+    (["scenario.trucks.lanes=[5]"], "scenario.trucks.lanes must be a non-empty list of lane indices in 0..2, got [5]"),
     (["scenario.test.gap=[0.2,0.05]"], "scenario.test.gap must be a range [low, high] of finite numbers with low <= high"),
     (["scenario.test.seed=-1"], "scenario.test.seed must be an integer in [0, 4294967295], got -1"),
     (["scenario.features.sigma_car_along=0"], "scenario.features.sigma_car_along must be a finite number > 0, got 0"),
@@ -77,7 +77,7 @@ BAD_INPUT = [
     (["scenario.robot_weights.progress=inf"], "scenario.robot_weights.progress must be a finite number"),
     (["scenario.min_speed=abc"], "scenario.min_speed must be a finite number, got 'abc'"),
     (["scenario.name=null"], "scenario.name must be a non-empty string, got None"),
-    (["scenario.train.human_lanes=[]"], "start distribution human_lanes must name at least one lane"),
+    (["scenario.train.human_lanes=[]"], "scenario.train.human_lanes must be a non-empty list of lane indices in 0..2"),
     (["scenario=merge_unbounded", "scenario.effort_weight=abc"], "scenario.effort_weight must be a finite number"),
     # the planner
     (["planner.horizon=0"], "planner.horizon must be an integer >= 1, got 0"),
@@ -122,7 +122,7 @@ BAD_INPUT = [
     (["learner=ppo", "learner.rollout_steps=3"], "learner.rollout_steps (3) must be >= 2 and a multiple of learner.n_envs"),
     (["learner=ppo", "+learner.ppo.bogus=1"], "learner.ppo: unknown key(s) ['bogus']: not arguments of stable-baselines3"),
     (["learner=ppo", "learner.ppo.learning_rate=1"], "Could not override 'learner.ppo.learning_rate'. To append to your"),
-    (["learner=ppo", "learner.checkpoints=abc"], "learner.checkpoints must be integers >= 0 (budgets), got 'a'"),
+    (["learner=ppo", "learner.checkpoints=abc"], "learner.checkpoints must be a list of integers >= 0 (budgets), got 'abc'"),
     (["learner=ppo", "learner.env.catastrophe_penalty=abc"], "learner.env.catastrophe_penalty must be a number"),
     # Hydra's own errors
     (["nonsense=1"], "Could not override 'nonsense'. To append to your config use +nonsense=1"),

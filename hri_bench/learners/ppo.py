@@ -91,6 +91,8 @@ class PPOSettings:
         if unknown:
             raise ValueError(f"learner.ppo: unknown key(s) {unknown}: not arguments of stable-baselines3's PPO "
                              f"(e.g. {', '.join(sorted(accepted)[:6])}, ...)")
+        if not isinstance(cfg.get("checkpoints") or [], list | tuple):
+            raise ValueError(f"learner.checkpoints must be a list of integers >= 0 (budgets), got {cfg['checkpoints']!r}")
         checkpoints = list(cfg.get("checkpoints") or [])
         for c in checkpoints:
             if not isinstance(c, int) or isinstance(c, bool) or c < 0:
