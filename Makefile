@@ -10,7 +10,7 @@ SCALE     ?= smoke
 # Extra Hydra overrides for every sweep, e.g. OVERRIDES="hydra.launcher.n_jobs=8" or "learner=oracle".
 OVERRIDES ?=
 
-.PHONY: install demo figures test bench lint ui clean
+.PHONY: install demo figures test test-cluster bench lint ui clean
 
 install: $(STAMP)
 
@@ -22,7 +22,8 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q -e '.[dev]'
 	touch $(STAMP)
 
-# The demo: the smoke s0 sweep (ToM and the black-box learners at 0 and 50 samples, one seed) and its figure.
+# The demo: figure s0's two smoke sweeps (s0: ToM and the black-box learners at 0 and 50 samples, one seed;
+# s0_ppo: PPO at two budgets) and the figure.
 demo: install
 	$(BIN)/python -m analysis --scale smoke --figures s0 -- $(OVERRIDES)
 	@echo "Figure in $(CURDIR)/figures/s0.png; runs in $(CURDIR)/mlflow.db: 'make ui' to browse them."
@@ -32,6 +33,13 @@ figures: install
 
 test: install
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile   # two workers, one test file each at a time
+
+# Sweeps on a real Slurm cluster: a single-node one on this machine (root; Debian's slurm-wlm, munge, slurmdbd
+# and MariaDB, installed if missing), then tests/test_cluster.py, then down again (KEEP_CLUSTER=1 keeps it up).
+test-cluster: install
+	scripts/slurm_cluster.sh up || { scripts/slurm_cluster.sh down; exit 1; }
+	$(BIN)/python -m pytest -q -m cluster tests/test_cluster.py; rc=$$?; \
+	  if [ -z "$(KEEP_CLUSTER)" ]; then scripts/slurm_cluster.sh down; fi; exit $$rc
 
 bench: install
 	$(BIN)/python benchmarks/bench_planner.py
@@ -44,7 +52,10 @@ bench: install
 lint: install
 	$(BIN)/ruff check .
 
+# MLflow 3.18's UI opens an experiment on its GenAI view (no runs there): the printed link opens the runs.
 ui: install
+	@$(BIN)/python -c "from hri_bench.tracking import runs_url; print('Runs:', runs_url('sqlite:///$(CURDIR)/mlflow.db', \
+	  'hri_bench', 'http://127.0.0.1:$(PORT)'), '(the UI takes 20-50 s to start)')"
 	$(BIN)/mlflow ui --backend-store-uri sqlite:///$(CURDIR)/mlflow.db --host 127.0.0.1 --port $(PORT)
 
 clean:

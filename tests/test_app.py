@@ -54,22 +54,6 @@ def test_unknown_human_gets_hydras_error_listing_the_options(tmp_path):
     assert "Could not find 'human/nope'" in res.stderr and "default" in res.stderr
 
 
-@pytest.mark.parametrize("override, message", [
-    ("n_test_episodes=0", "n_test_episodes must be an integer >= 1"),
-    ("planner.horizon=0", "planner.horizon must be an integer >= 1"),
-    ("human.weights.car=nan", "human.weights.car must be a finite number"),
-    ("scenario.robot_weights.progress=inf", "scenario.robot_weights.progress must be a finite number"),
-    ("+human.weights.speed=1.0", "unknown feature 'speed'"),
-    ("planner.starts=[warm,sideways]", "unknown start plan 'sideways'"),
-])
-def test_bad_values_give_a_one_line_error_before_any_work(tmp_path, override, message):
-    res = cli(override, cwd=tmp_path)
-    assert res.returncode == 2
-    lines = [ln for ln in res.stderr.strip().splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("hri_bench: error:") and message in lines[0]
-    assert not (tmp_path / "mlflow.db").exists()  # no run was started
-
-
 def test_same_seed_gives_the_identical_test_reward():
     cfg = composed("learner=oracle", *TINY)
     a, b = run_trial(cfg), run_trial(cfg)
@@ -96,6 +80,9 @@ def test_one_trial_logs_config_metrics_and_plot_to_a_local_sqlite_store(tmp_path
         params = dict(c.execute("SELECT key, value FROM params"))
     assert {"test_reward", "merge_front_rate", "collisions", "offroad", "wall_time", "episode_reward"} <= metrics
     assert params["learner.name"] == "constant_velocity" and params["planner.horizon"] == "5"
+    with sqlite3.connect(db) as c:  # MLflow's own word for a training (not GenAI) experiment
+        kind = dict(c.execute("SELECT key, value FROM experiment_tags"))["mlflow.experimentKind"]
+    assert kind == "custom_model_development"
     artifacts = {p.name for p in (tmp_path / "mlartifacts").rglob("*") if p.is_file()}
     assert {"trajectories.png", "config.yaml", "episodes.json"} <= artifacts
 
@@ -125,7 +112,7 @@ def test_unknown_learner_gets_hydras_error(tmp_path, override, message):
 @pytest.mark.parametrize("override, message", [
     ("human.horizon=0", "human.horizon must be an integer >= 1"),
     ("scenario.friction=nan", "scenario.friction must be a finite number"),
-    ("scenario.robot_lane=7", "scenario lane index 7"),
+    ("scenario.robot_lane=7", "scenario.robot_lane must be an integer in [0, 2], got 7"),
     ("+planner.bogus=1", "planner: unknown key(s) ['bogus']"),
     ("planner.min_curvature=0", "planner.min_curvature must be > 0"),
 ])

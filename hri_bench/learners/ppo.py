@@ -25,6 +25,7 @@ env and RNG state needed to continue identically), so sweeps should run the larg
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -81,6 +82,17 @@ class PPOSettings:
         for key, why in RESERVED.items():
             if key in ppo:
                 raise ValueError(f"learner.ppo.{key} cannot be set: {why}")
+        policy = str(cfg.get("policy", "MlpPolicy"))
+        if policy not in PPO.policy_aliases:
+            raise ValueError(f"learner.policy: unknown policy {policy!r}; known: {', '.join(sorted(PPO.policy_aliases))}")
+        accepted = {p for p in inspect.signature(PPO.__init__).parameters if not p.startswith("_")}
+        accepted -= {"self", "policy", "env"}
+        unknown = sorted(set(ppo) - accepted)
+        if unknown:
+            raise ValueError(f"learner.ppo: unknown key(s) {unknown}: not arguments of stable-baselines3's PPO "
+                             f"(e.g. {', '.join(sorted(accepted)[:6])}, ...)")
+        if not isinstance(cfg.get("checkpoints") or [], list | tuple):
+            raise ValueError(f"learner.checkpoints must be a list of integers >= 0 (budgets), got {cfg['checkpoints']!r}")
         checkpoints = list(cfg.get("checkpoints") or [])
         for c in checkpoints:
             if not isinstance(c, int) or isinstance(c, bool) or c < 0:
@@ -219,10 +231,8 @@ class PPOLearner(TrainedLearner):
 
     def _save_checkpoint(self, model: PPO, steps: int, summary: dict) -> None:
         """Cache the model after `steps` env steps as the entry of that budget (unless it is there already)."""
-        cache, spec = self.setup.cache, self.spec_for(steps)
-        if cache.root is None or cache.entry(self.kind, spec) is not None:
-            return
-        cache.get_or_build(self.kind, spec, lambda out: save(model, out, summary))
+        # Never waits: if another process is building that budget's entry, it will be there without this copy.
+        self.setup.cache.offer(self.kind, self.spec_for(steps), lambda out: save(model, out, summary))
 
     def load(self, path: Path) -> Robot:
         model = PPO.load(path / "model.zip", device="cpu")
