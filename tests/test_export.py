@@ -100,9 +100,8 @@ def _log_trial(uri: str, parent: str, learner: str, seed: int, rewards: list[flo
 
     tags = {"trial_hash": f"{learner}{seed:013d}", "learner": learner, "human": "default", "train_human": "default",
             "scenario": "merge", "n_samples": "50", "seed": str(seed), "sweep": "s0", "scale": "smoke"}
-    os.environ[tracking.PARENT_ENV] = parent
-    with tracking.trial_run(uri, "hri_bench", f"{learner} | seed={seed}", tags) as log:
-        tracking.note_trial(uri, tags["trial_hash"], log.run_id)
+    with tracking.trial_run(uri, "hri_bench", f"{learner} | seed={seed}", tags, parent) as log:
+        tracking.note_trial(uri, parent, tags["trial_hash"], log.run_id)
         log.params({"seed": str(seed), "learner.name": learner, "n_test_episodes": "3"})
         log.metrics({"test_reward": float(np.mean(rewards))})
         log.dict({"reward": rewards, "merged_front": [1.0, 0.0, 1.0]}, "episodes.json")
@@ -110,7 +109,6 @@ def _log_trial(uri: str, parent: str, learner: str, seed: int, rewards: list[flo
         log.npz({"robot": np.zeros((*shape, 4)), "human": np.zeros((*shape, 4)), "trucks": np.zeros((*shape, 2, 3)),
                  "rewards": np.zeros((3, 10)), "predicted_H": None}, "trajectories.npz")
         log.text(OmegaConf.to_yaml({"scenario": SCENARIO_CFG}), "config.yaml")
-    del os.environ[tracking.PARENT_ENV]
 
 
 def test_a_sweep_continues_on_a_new_machine_from_the_export(store, tmp_path):
