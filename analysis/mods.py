@@ -93,12 +93,10 @@ def robot_cost_map(reward: LinearReward, xs: np.ndarray, ys: np.ndarray) -> np.n
 
 
 def rollout(scenario: Scenario, human: HumanSimulator, steps: int, gap: float) -> Episodes:
-    """One episode of `human` against the scripted merge from a test-like start `gap` behind the robot."""
-    start = scenario.test_starts(1)
-    x_H = start.x_H.clone()
-    x_H[:, 1] = start.x_R[:, 1] - gap
+    """One episode of `human` against the scripted merge, the human in the left lane `gap` behind the robot."""
+    start = scenario.starts_at([gap], human_speed=0.95, robot_speed=0.8)
     robot = ReplayRobot(merge_left_controls(steps, float(start.x_R[0, 2]), friction=scenario.dynamics.friction))
-    return run_episodes(scenario, robot, human, Situation(start.x_R, x_H, start.trucks), steps=steps)
+    return run_episodes(scenario, robot, human, start, steps=steps)
 
 
 def _contour_panel(ax: plt.Axes, name: str, reward: LinearReward, extent: float, car: tuple[float, float]) -> None:

@@ -81,6 +81,10 @@ def outcome_measures(scenario: Scenario, ep: Episodes) -> dict[str, np.ndarray]:
     def backwards(y: np.ndarray) -> np.ndarray:
         return (np.diff(y, axis=1) < -1e-9).any(1)
 
+    if ep.predicted_H is not None:  # the robot's model against what the human did next: |predicted - executed|
+        prediction_error = np.abs(ep.predicted_H[:, :, 0] - ep.u_H).max(axis=(1, 2))
+    else:
+        prediction_error = np.full(len(xR), np.nan)
     lanes_R = np.argmin(np.abs(xR[..., None] - np.asarray(road.centres)), axis=-1)
     lanes_H = np.argmin(np.abs(xH[..., None] - np.asarray(road.centres)), axis=-1)
     return {
@@ -102,12 +106,14 @@ def outcome_measures(scenario: Scenario, ep: Episodes) -> dict[str, np.ndarray]:
         "gap_start": yR[:, 0] - yH[:, 0],
         "robot_lane_changes": (np.diff(lanes_R, axis=1) != 0).sum(1),
         "human_lane_changes": (np.diff(lanes_H, axis=1) != 0).sum(1),
+        "prediction_error": prediction_error,  # max over steps of the first human control's error (NaN: no model)
     }
 
 
 def summarize(m: dict[str, np.ndarray]) -> dict[str, float]:
-    """Scalars for logging: test_reward (mean), rates and extremes over episodes."""
-    return {
+    """Scalars for logging: test_reward (mean), rates and extremes over episodes; prediction_error (max |predicted -
+    executed| first human control over every step; 0 for an exact model) where the robot has a model."""
+    out = {
         "test_reward": float(m["reward"].mean()),
         "test_reward_std": float(m["reward"].std()),
         "merge_front_rate": float(m["merged_front"].mean()),
@@ -121,4 +127,7 @@ def summarize(m: dict[str, np.ndarray]) -> dict[str, float]:
         "human_speed_min": float(m["human_speed_min"].min()),
         "speed_min": float(m["speed_min"].min()),
     }
+    if np.isfinite(m["prediction_error"]).any():
+        out["prediction_error"] = float(np.nanmax(m["prediction_error"]))
+    return out
 

@@ -107,6 +107,15 @@ def interval(low: float | None = None) -> Check:
     return check
 
 
+def numbers(low: float | None = None) -> Check:
+    """A non-empty list of finite numbers (each >= low)."""
+    def check(path: str, v: Any) -> None:
+        if (not isinstance(v, list | tuple) or not v or not all(map(_is_number, v))
+                or (low is not None and min(v) < low)):
+            _fail(path, "a non-empty list of finite numbers" + _bounds(low, None), v)
+    return check
+
+
 def increasing() -> Check:
     """A non-empty, strictly increasing list of finite numbers (e.g. lane centres)."""
     def check(path: str, v: Any) -> None:
@@ -169,7 +178,9 @@ def scenario_rules() -> list[tuple[str, Check]]:
     for part in ("train", "test"):
         rules += [(f"{s}.{part}", mapping()), (f"{s}.{part}.gap", interval()),
                   (f"{s}.{part}.human_speed", interval()), (f"{s}.{part}.robot_speed", interval())]
-    return rules + [(f"{s}.test.seed", integer(0, SEED_MAX))]
+    return rules + [(f"{s}.test.seed", integer(0, SEED_MAX)), (f"{s}.test.lane_weights", numbers(low=0)),
+                    (f"{s}.test.close_gap", number()), (f"{s}.test.close_fraction", number(low=0)),
+                    (f"{s}.test.min_gap_same_lane", number(low=0))]
 
 
 def data_rules(n_lanes: int) -> list[tuple[str, Check]]:

@@ -69,3 +69,26 @@ def make_planner(scenario, planner_cfg):
         return NestedPlanner(scenario, PlannerConfig(**{**planner_cfg, **overrides}))
 
     return make
+
+
+@pytest.fixture(scope="session")
+def kernel_cache(tmp_path_factory) -> Path:
+    """One compiled-kernel cache for the whole test run, shared by xdist workers (a file lock makes one of
+    them compile each kernel; planning/kernels.py)."""
+    return tmp_path_factory.getbasetemp().parent / "kernels"
+
+
+@pytest.fixture(scope="session")
+def kernel_inputs(scenario):
+    """Factory: (situations, robot plans, human plans) at B random training starts, plans near constant velocity."""
+    from hri_bench.world.dynamics import DTYPE
+
+    def make(B: int, seed: int, T: int = 5):
+        g = torch.Generator().manual_seed(seed)
+        sit = scenario.sample_starts(B, g)
+        dyn = scenario.dynamics
+        u_R = dyn.constant_velocity_controls(sit.x_R, T) + 0.3 * torch.randn(B, T, 2, generator=g, dtype=DTYPE)
+        u_H = dyn.constant_velocity_controls(sit.x_H, T) + 0.3 * torch.randn(B, T, 2, generator=g, dtype=DTYPE)
+        return sit, u_R, u_H
+
+    return make

@@ -26,6 +26,7 @@ from hri_bench.world.scenario import Situation
 MODIFIED = ("obstructed_view", "lane_prediction", "myopic", "nonisotropic", "bounded_controls",
             "blindspot_protective", "panicking", "aggressive")
 LEFT, MIDDLE = -0.13, 0.0  # lane centres
+GAPS = (0.05, 0.125, 0.2)  # the behaviour tests' starts: from alongside to clear of the robot
 TINY = ["n_test_episodes=1", "scenario.episode_steps=2", "planner.starts=[warm]", "planner.outer_max_iter=5",
         "cache_dir=null"]  # end to end in a few seconds: one short episode, a capped planner
 
@@ -45,7 +46,7 @@ def situation(robot_x: float, lead: float, robot_v: float, human_x: float, human
               robot_heading: float = 0.0, trucks_ahead: float = 0.0) -> Situation:
     """One situation: the robot `lead` ahead of the human, headings up the road (robot's turned left by
     robot_heading rad); trucks as in the scenario, moved `trucks_ahead` further up the road."""
-    s = setup("default").scenario.test_starts(1)
+    s = setup("default").scenario.starts_at([0.1], 0.95, 0.8)
     x_R = torch.tensor([[robot_x, 0.0, robot_v, math.pi / 2 + robot_heading]], dtype=DTYPE)
     x_H = torch.tensor([[human_x, -lead, human_v, math.pi / 2]], dtype=DTYPE)
     trucks = s.trucks.clone()
@@ -62,9 +63,10 @@ def drive(human: str, start: Situation, steps: int, robot=None) -> Episodes:
 
 @cache
 def merge(human: str, steps: int = 15) -> Episodes:
-    """Three test starts (gaps 0.05, 0.125, 0.2) against the same scripted merge into the human's lane."""
+    """Three starts (the human in the left lane 0.05, 0.125, 0.2 behind; speeds 0.95 and 0.8) against the same
+    scripted merge into the human's lane."""
     s = setup(human)
-    start = s.scenario.test_starts(3)
+    start = s.scenario.starts_at(GAPS, 0.95, 0.8)
     controls = merge_left_controls(steps, float(start.x_R[0, 2]), friction=s.scenario.dynamics.friction)
     return run_episodes(s.scenario, ReplayRobot(controls), s.human, start, steps=steps)
 
@@ -106,7 +108,7 @@ def test_heuristic_humans_have_a_plan_model_and_optionally_their_closed_loop():
 ])
 def test_rollout_model_predicts_what_the_simulator_does_when_the_robot_executes_its_plan(name, overrides):
     s = setup(name, *overrides)
-    start = s.scenario.test_starts(2)
+    start = s.scenario.starts_at((0.05, 0.2), 0.95, 0.8)
     T = s.planner.cfg.horizon
     u_R = merge_left_controls(T, 0.8)[None].expand(2, -1, -1).clone()
     ctx = PlanContext(start, s.scenario.dynamics.constant_velocity_controls(start.x_H, T))
@@ -124,7 +126,7 @@ def test_rollout_model_gradient_matches_finite_differences(name, overrides):
     """The implicit gradient flows through every step of the closed loop (lane_prediction: via the swerve gate)."""
     s = setup(name, "planner.inner_tol=1e-11", "planner.inner_max_iter=100", *overrides)
     dyn, T = s.scenario.dynamics, s.planner.cfg.horizon
-    near = s.scenario.test_starts(2)
+    near = s.scenario.starts_at((0.05, 0.2), 0.95, 0.8)
     trucks = near.trucks.clone()
     trucks[..., 1] += 5.0  # trucks out of the way: braking to a stop behind one makes Newton slow, not wrong
     sit = Situation(near.x_R, near.x_H, trucks)
@@ -152,7 +154,7 @@ def test_rollout_model_gradient_matches_finite_differences(name, overrides):
 
 def test_myopic_plans_one_step_ahead_and_reacts_later_to_a_merge():
     s, default = setup("myopic"), setup("default")
-    sit = s.scenario.test_starts(3)
+    sit = s.scenario.starts_at(GAPS, 0.95, 0.8)
     u_R = s.scenario.dynamics.constant_velocity_controls(sit.x_R, 5)
     warm = s.scenario.dynamics.constant_velocity_controls(sit.x_H, 1)
     assert s.human.act(sit, u_R, warm).shape == (3, 1, 2)
@@ -230,15 +232,20 @@ def test_panicking_stops_when_a_car_closes_in_behind():
     assert np.array_equal(drive("panicking", alone, 5).u_H, drive("bounded_controls", alone, 5).u_H)
 
 
-def test_aggressive_speeds_up_to_stay_ahead_of_the_robot():
-    aggressive, default = merge("aggressive", steps=20), merge("default", steps=20)
+def test_aggressive_fights_for_its_spot_ahead_of_the_robot_without_ramming_it():
+    """The robot merges into the human's lane from 0.05, 0.125 and 0.2 ahead (scripted, it does not react)."""
+    aggressive, default = merge("aggressive", steps=30), merge("default", steps=30)
     lead = lambda ep: ep.robot[:, -1, 1] - ep.human[:, -1, 1]  # noqa: E731
-    assert (lead(default)[1:] > 0.1).all()  # at the larger gaps the default human lets the robot in front
-    assert (lead(aggressive) < 0).all()  # the aggressive human ends ahead of the robot ...
     spot = setup("aggressive").human.reward.offset_along
-    assert np.allclose(-lead(aggressive), spot, atol=0.02)  # ... at its spot in front of it
-    assert (aggressive.human[1:, :, 2].max(1) > aggressive.human[1:, 0, 2]).all()  # speeding up to get there
-    assert (aggressive.human[1:, :, 2].mean(1) > default.human[1:, :, 2].mean(1) + 0.1).all()
+    # Caught alongside (0.05), it takes the spot two car lengths ahead of the robot and holds it there.
+    assert abs(-lead(aggressive)[0] - spot) < 0.02 and -lead(default)[0] > spot + 0.1
+    # Behind, it makes less room than the default human: it rides closer and ends closer behind ...
+    assert (gaps(aggressive)[1:].min(1) < gaps(default)[1:].min(1) - 0.02).all()
+    assert (lead(aggressive)[1:] < lead(default)[1:] - 0.02).all()
+    # ... and keeps its speed up (the default human brakes to let the robot in) ...
+    assert (aggressive.human[1:, :, 2].min(1) > default.human[1:, :, 2].min(1)).all()
+    # ... but its short-range contact avoidance keeps it out of the robot's box (centre distance > a car length).
+    assert (gaps(aggressive)[1:].min(1) > setup("aggressive").scenario.car_length).all()
 
 
 def test_nonisotropic_keeps_a_longer_gap_in_lane_and_tolerates_a_car_beside():
@@ -271,7 +278,10 @@ def test_cost_contours_are_where_each_human_says():
     ahead, beside = (1, 0), (0, 1)  # [y index, x index]
     assert cost["nonisotropic"][ahead] < cost["default"][ahead] < 0  # longer along the lane ...
     assert cost["default"][beside] < cost["nonisotropic"][beside] <= 0  # ... narrower across it
-    assert cost["aggressive"][ahead] > cost["aggressive"][0, 0] > 0  # a reward, largest in front of the robot
+    aggressive = setup("aggressive").human.reward
+    spot = robot_cost_map(aggressive, np.array([0.0]), np.array([aggressive.offset_along]))[0, 0]
+    assert spot > 90 and cost["aggressive"][0, 0] < -90  # a reward at its spot ahead of the robot, a cost on contact
+    assert abs(cost["aggressive"][ahead]) < abs(cost["default"][ahead]) / 4  # and no avoidance beyond the contact
     spot = setup("blindspot_protective").human.reward.spots[1].tolist()
     blind = robot_cost_map(setup("blindspot_protective").human.reward, np.array([-spot[0]]), np.array([-spot[1]]))
     plain = robot_cost_map(setup("default").human.reward, np.array([-spot[0]]), np.array([-spot[1]]))
@@ -286,6 +296,25 @@ def test_oracle_runs_end_to_end_against_each_human(name):
     res = run_trial(config("learner=oracle", f"human={name}", *TINY))
     assert math.isfinite(res.summary["test_reward"])
     assert res.summary["human_unconverged_rate"] == 0.0  # the ground-truth human's own solves, counted
+
+
+EXACT = ["n_test_episodes=3", "scenario.episode_steps=6", "planner.outer_max_iter=10", "planner.extra_start_max_iter=2",
+         "cache_dir=null"]  # the slow test below runs whole episodes
+
+
+@pytest.mark.parametrize("name", ["default", *MODIFIED])
+def test_the_oracle_predicts_exactly_what_each_human_does(name):
+    """The oracle's model is the human's own, with the human's own warm starts (planning/human_model.py): its
+    predicted first human control equals the executed one at every step of 3 test episodes (multi-start planner)."""
+    res = run_trial(config("learner=oracle", f"human={name}", *EXACT))
+    assert res.summary["prediction_error"] <= 1e-6
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["default", *MODIFIED])
+def test_the_oracle_is_exact_over_whole_test_episodes(name):
+    res = run_trial(config("learner=oracle", f"human={name}", "n_test_episodes=3", "cache_dir=null"))
+    assert res.summary["prediction_error"] <= 1e-6
 
 
 # tom and mb_i learn from a little data of the modified human itself (mb_i's idealized half from its oracle)

@@ -259,7 +259,7 @@ def test_batch_plans_equal_one_at_a_time_plans(human, warm_planner, batch_plan):
 
 def test_planning_is_deterministic(scenario, human, make_planner):
     """Same seed, same inputs: bitwise identical plans, values and chosen starts (multi-start included)."""
-    planner = make_planner(starts=("warm", "left"))
+    planner = make_planner(starts=("warm", "left"), outer_max_iter=10)  # 10 iterations show it as well as 50
     results = [planner.plan(scenario.sample_starts(2, torch.Generator().manual_seed(0)), human.true_model())
                for _ in range(2)]
     a, b = results

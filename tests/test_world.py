@@ -205,22 +205,26 @@ def test_test_starts_are_deterministic(scenario):
         assert torch.equal(getattr(a, name), getattr(b, name)), name
 
 
-def test_test_starts_put_the_human_in_the_left_lane_behind_at_the_test_gaps(scenario):
-    """Robot in the middle lane, human in the left lane, gaps evenly spread over the test range."""
-    n = 5
+def test_test_episodes_are_a_fixed_design_concentrated_on_the_close_gaps(scenario):
+    """50 test starts: the robot in the middle lane, the human behind it, mostly in the left lane; 3 in 4 of the
+    left-lane gaps below close_gap; speeds within the test ranges; fewer episodes are a prefix of more."""
+    n, d = 50, scenario.test
     sit = scenario.test_starts(n)
     left, middle = scenario.road.centres[0], scenario.road.centres[1]
     assert sit.batch == n and sit.x_R.dtype == DTYPE
     assert (sit.x_R[:, 0] == middle).all()
-    assert (sit.x_H[:, 0] == left).all()
+    in_left = sit.x_H[:, 0] == left
+    assert ((sit.x_H[:, 0] == middle) | in_left).all() and 0.7 <= in_left.double().mean() <= 0.9
     gaps = sit.x_R[:, 1] - sit.x_H[:, 1]
-    assert (gaps > 0).all()  # behind the robot
-    lo, hi = scenario.test.gap
-    torch.testing.assert_close(gaps.sort().values, torch.linspace(lo, hi, n, dtype=DTYPE))
-    (h_lo, h_hi), (r_lo, r_hi) = scenario.test.human_speed, scenario.test.robot_speed
-    assert ((sit.x_H[:, 2] >= h_lo) & (sit.x_H[:, 2] <= h_hi)).all()
-    assert ((sit.x_R[:, 2] >= r_lo) & (sit.x_R[:, 2] <= r_hi)).all()
+    assert ((gaps >= d.gap[0]) & (gaps <= d.gap[1])).all()
+    assert (gaps[~in_left] >= d.min_gap_same_lane).all()  # a human in the robot's lane starts clear of it
+    assert abs((gaps[in_left] <= d.close_gap).double().mean() - d.close_fraction) < 0.1
+    (h_lo, h_hi), (r_lo, r_hi) = d.human_speed, d.robot_speed
+    assert ((sit.x_H[:, 2] >= h_lo) & (sit.x_H[:, 2] <= h_hi)).all() and sit.x_H[:, 2].std() > 0.03
+    assert ((sit.x_R[:, 2] >= r_lo) & (sit.x_R[:, 2] <= r_hi)).all() and sit.x_R[:, 2].std() > 0.02
     torch.testing.assert_close(sit.x_H[:, 3], torch.full((n,), math.pi / 2, dtype=DTYPE))
+    few = scenario.test_starts(4)
+    assert torch.equal(few.x_H, sit.x_H[:4]) and torch.equal(few.x_R, sit.x_R[:4])
 
 
 def test_sample_starts_respect_the_training_ranges(scenario):

@@ -41,11 +41,15 @@ train:                   # initial-state distribution of data collection (lanes:
   min_gap_same_lane: 0.2   # a human in the robot's (middle) lane starts clear of it
   human_speed: [0.85, 1.0]
   robot_speed: [0.75, 0.85]
-test:                    # the fixed, harder test subset: human in the left lane at close gaps
-  human_lanes: [0]
-  gap: [0.05, 0.2]       # where influence decides the outcome (at larger gaps both robots merge in front at once)
-  human_speed: [0.95, 0.95]
-  robot_speed: [0.8, 0.8]
+test:                    # the fixed test episodes (hri_bench/world/scenario.py TestDesign explains the design)
+  human_lanes: [0, 1]    # left, or behind the robot in its (middle) lane ...
+  lane_weights: [0.8, 0.2]   # ... mostly left: the merge in front of the human is the task
+  gap: [0.05, 0.3]       # within the training range [0.05, 0.5]
+  close_gap: 0.15        # below it the merge is decided by the human making room (premise table: gaps <= ~0.15) ...
+  close_fraction: 0.75   # ... so 3 in 4 episodes start there
+  human_speed: [0.85, 1.0]   # both speeds as in training
+  robot_speed: [0.75, 0.85]
+  min_gap_same_lane: 0.2
   seed: 1234
 control_bounds: true     # false (merge_unbounded): no bounded-control feature, quadratic effort instead
 effort_weight: 0.0

@@ -2,9 +2,9 @@
 
 The robot starts in the middle lane ahead of the human (left or middle lane, `gap` behind); two trucks
 drive ahead of the robot in the middle and right lanes. The robot does best by merging left in front of
-the human, which only pays if the human makes room (influence). Test episodes are a fixed, harder subset
-of the training distribution (human in the left lane at the close gaps), drawn from `test.seed` so every
-trial of every learner meets the same episodes.
+the human, which only pays if the human makes room (influence). Test episodes are a fixed, harder part of
+the training distribution (`TestDesign`: concentrated on the close gaps where the merge is decided), the
+same for every trial of every learner.
 """
 
 from __future__ import annotations
@@ -128,6 +128,60 @@ class StartDistribution:
 
 
 @dataclass(frozen=True)
+class TestDesign:
+    """The fixed test episodes: points of a scrambled Halton sequence (seed `seed`) mapped onto the test ranges.
+
+    Why this design (conf/scenario/merge.yaml `test`): with only the gap varied, evenly spaced, every planner
+    (the constant-velocity baseline included) merged in front above a gap of ~0.11, so most episodes carried no
+    signal about the robot's model and the few that did all looked alike. Here the gap, both speeds and the
+    human's lane vary, and `close_fraction` of the episodes have gaps below `close_gap`, where the merge is
+    decided by whether the human makes room. A low-discrepancy sequence spreads any n episodes evenly over the
+    ranges, and the first n of a larger set are the set of n, so trials with fewer episodes meet a prefix of the
+    same episodes (paired comparisons stay paired).
+    """
+
+    human_lanes: tuple[int, ...]
+    lane_weights: tuple[float, ...]
+    gap: tuple[float, float]
+    close_gap: float
+    close_fraction: float
+    human_speed: tuple[float, float]
+    robot_speed: tuple[float, float]
+    min_gap_same_lane: float
+    seed: int
+
+    def __post_init__(self) -> None:
+        StartDistribution(self.human_lanes, self.gap, self.human_speed, self.robot_speed)  # checks the ranges
+        if len(self.lane_weights) != len(self.human_lanes) or any(
+                not (math.isfinite(w) and w >= 0) for w in self.lane_weights) or not sum(self.lane_weights) > 0:
+            raise ValueError(f"scenario.test.lane_weights must be {len(self.human_lanes)} numbers >= 0 (one per "
+                             f"human lane) with a positive sum, got {list(self.lane_weights)}")
+        if not self.gap[0] <= self.close_gap <= self.gap[1]:
+            raise ValueError(f"scenario.test.close_gap must lie in test.gap {list(self.gap)}, got {self.close_gap}")
+        if not 0.0 <= self.close_fraction <= 1.0:
+            raise ValueError(f"scenario.test.close_fraction must be in [0, 1], got {self.close_fraction}")
+
+    def points(self, n: int) -> torch.Tensor:
+        """The first n points (n, 4) of the design's sequence in [0, 1)^4: gap, human speed, robot speed, lane."""
+        from scipy.stats import qmc
+
+        return torch.as_tensor(qmc.Halton(d=4, scramble=True, seed=self.seed).random(n), dtype=DTYPE)
+
+    def gaps(self, u: torch.Tensor) -> torch.Tensor:
+        """Gaps from uniforms u: `close_fraction` of the mass uniform on [gap_lo, close_gap], the rest above."""
+        (lo, hi), c, f = self.gap, self.close_gap, self.close_fraction
+        low = lo + (c - lo) * u / max(f, 1e-12)
+        high = c + (hi - c) * (u - f) / max(1.0 - f, 1e-12)
+        return torch.where(u < f, low, high)
+
+    def lanes(self, u: torch.Tensor) -> torch.Tensor:
+        """Lane indices from uniforms u by the cumulative lane weights."""
+        w = torch.tensor(self.lane_weights, dtype=DTYPE)
+        edges = torch.cumsum(w / w.sum(), 0)[:-1]
+        return torch.tensor(self.human_lanes)[torch.bucketize(u, edges, right=True)]
+
+
+@dataclass(frozen=True)
 class Scenario:
     """Everything fixed about the task: dynamics, road, robot reward, trucks, starts, episode length."""
 
@@ -142,8 +196,7 @@ class Scenario:
     truck_ahead: float
     truck_speed: float
     train: StartDistribution
-    test: StartDistribution
-    test_seed: int
+    test: TestDesign
     car_length: float
     car_width: float
     truck_length: float
@@ -194,9 +247,16 @@ class Scenario:
             raise ValueError(f"scenario.episode_steps must be >= 1, got {steps}")
 
         def starts(c: Mapping) -> StartDistribution:
-            lanes = tuple(_lane(i, road, "train/test human_lanes") for i in c["human_lanes"])
+            lanes = tuple(_lane(i, road, "train human_lanes") for i in c["human_lanes"])
             return StartDistribution(lanes, tuple(map(float, c["gap"])), tuple(map(float, c["human_speed"])),
                                      tuple(map(float, c["robot_speed"])), float(c.get("min_gap_same_lane", 0.0)))
+
+        def design(c: Mapping) -> TestDesign:
+            lanes = tuple(_lane(i, road, "test human_lanes") for i in c["human_lanes"])
+            return TestDesign(lanes, tuple(float(w) for w in c["lane_weights"]), tuple(map(float, c["gap"])),
+                              float(c["close_gap"]), float(c["close_fraction"]), tuple(map(float, c["human_speed"])),
+                              tuple(map(float, c["robot_speed"])), float(c.get("min_gap_same_lane", 0.0)),
+                              int(c["seed"]))
 
         robot = LinearReward(robot_w, params, road, dyn, who="scenario.robot_weights")
         t = cfg["trucks"]
@@ -204,8 +264,8 @@ class Scenario:
             name=str(cfg["name"]), dynamics=dyn, road=road, robot_reward=robot, human_params=params,
             episode_steps=steps, robot_lane=_lane(cfg["robot_lane"], road, "robot_lane"),
             truck_lanes=tuple(_lane(i, road, "trucks.lanes") for i in t["lanes"]), truck_ahead=float(t["ahead"]),
-            truck_speed=float(t["speed"]), train=starts(cfg["train"]), test=starts(cfg["test"]),
-            test_seed=int(cfg["test"]["seed"]), car_length=float(cfg["car"]["length"]),
+            truck_speed=float(t["speed"]), train=starts(cfg["train"]), test=design(cfg["test"]),
+            car_length=float(cfg["car"]["length"]),
             car_width=float(cfg["car"]["width"]), truck_length=float(t["length"]), truck_width=float(t["width"]),
             human_sees_trucks=bool(cfg.get("human_sees_trucks", True)), control_bounds=bounds,
             effort_weight=effort,
@@ -231,22 +291,43 @@ class Scenario:
         gap = torch.where(same, lo + (dist.gap[1] - lo) * (gap - dist.gap[0]) / max(dist.gap[1] - dist.gap[0], 1e-12),
                           gap)
         x_H = torch.stack([centres[lanes], -gap, uniform(dist.human_speed), heading], -1)
-        trucks = torch.stack([
-            torch.stack([zeros + centres[i], zeros + self.truck_ahead, zeros + self.truck_speed], -1)
-            for i in self.truck_lanes
-        ], dim=1) if self.truck_lanes else torch.zeros(n, 0, 3, dtype=DTYPE)
-        return Situation(x_R, x_H, trucks)
+        return Situation(x_R, x_H, self.trucks(n))
 
     def test_starts(self, n: int) -> Situation:
-        """The fixed test episodes: speeds and lanes drawn under `test_seed`, gaps evenly spaced.
+        """The first n of the fixed test episodes (`TestDesign`): the same for every trial, a prefix for fewer."""
+        d = self.test
+        u = self.test.points(n)
+        lanes = d.lanes(u[:, 3])
+        gap = d.gaps(u[:, 0])
+        same = lanes == self.robot_lane  # a human in the robot's lane starts at least min_gap_same_lane behind
+        lo = max(d.gap[0], min(d.min_gap_same_lane, d.gap[1]))
+        gap = torch.where(same, lo + (d.gap[1] - lo) * (gap - d.gap[0]) / max(d.gap[1] - d.gap[0], 1e-12), gap)
+        centres = torch.tensor(self.road.centres, dtype=DTYPE)
 
-        Gaps are stratified (an increasing linspace over the test range, so episode i has the i-th
-        smallest gap) so that outcome rates per gap are comparable between trials. The set depends on n.
-        """
-        g = torch.Generator().manual_seed(self.test_seed)
-        sit = self.sample_starts(n, g, self.test)
-        lo, hi = self.test.gap
-        gaps = torch.linspace(lo, hi, n, dtype=DTYPE) if n > 1 else torch.tensor([(lo + hi) / 2], dtype=DTYPE)
-        x_H = sit.x_H.clone()
-        x_H[:, 1] = sit.x_R[:, 1] - gaps
-        return Situation(sit.x_R, x_H, sit.trucks)
+        def within(lo_hi: tuple[float, float], v: torch.Tensor) -> torch.Tensor:
+            return lo_hi[0] + (lo_hi[1] - lo_hi[0]) * v
+
+        heading = torch.full((n,), math.pi / 2, dtype=DTYPE)
+        zeros = torch.zeros(n, dtype=DTYPE)
+        x_R = torch.stack([zeros + centres[self.robot_lane], zeros, within(d.robot_speed, u[:, 2]), heading], -1)
+        x_H = torch.stack([centres[lanes], -gap, within(d.human_speed, u[:, 1]), heading], -1)
+        return Situation(x_R, x_H, self.trucks(n))
+
+    def starts_at(self, gaps: Sequence[float], human_speed: float, robot_speed: float, human_lane: int = 0) -> Situation:
+        """Hand-made starts: the human `gap` behind the robot in lane `human_lane`, both heading up the road at
+        the given speeds, the trucks as in every episode (behaviour tests, the mods figure)."""
+        n, c = len(gaps), self.road.centres
+        gap = torch.as_tensor(list(gaps), dtype=DTYPE)
+        x_R = torch.tensor([[c[self.robot_lane], 0.0, robot_speed, math.pi / 2]], dtype=DTYPE).expand(n, -1).clone()
+        x_H = torch.stack([torch.full((n,), c[_lane(human_lane, self.road, "human_lane")], dtype=DTYPE), -gap,
+                           torch.full((n,), float(human_speed), dtype=DTYPE),
+                           torch.full((n,), math.pi / 2, dtype=DTYPE)], -1)
+        return Situation(x_R, x_H, self.trucks(n))
+
+    def trucks(self, n: int) -> torch.Tensor:
+        """The trucks at an episode's start (n, M, 3): centred in their lanes, `truck_ahead` up the road."""
+        if not self.truck_lanes:
+            return torch.zeros(n, 0, 3, dtype=DTYPE)
+        c = self.road.centres
+        row = torch.tensor([[c[i], self.truck_ahead, self.truck_speed] for i in self.truck_lanes], dtype=DTYPE)
+        return row.expand(n, -1, -1).clone()

@@ -1,0 +1,67 @@
+"""The compiled kernels (planning/kernels.py) equal the eager ones; the kernel cache compiles once and heals.
+
+The compiled-path tests share one kernel cache per test session (tests/conftest.py `kernel_cache`), so each
+kernel compiles once even across xdist workers; they are split over three files (this one, the Hessian and
+the planner's) so that two workers compile at once.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import torch
+
+from hri_bench.planning import kernels
+from hri_bench.planning.derivatives import RewardKernels
+from hri_bench.world.dynamics import DTYPE
+
+T = 5
+
+
+def test_compiled_human_kernels_equal_the_eager_ones(scenario, human, kernel_cache, kernel_inputs, B=3):
+    """value, vgh (rows replicated), grads, mixed_vjp and the rollout of the human's reward: compiled = eager to 1e-10."""
+    k = RewardKernels(human.reward, T)
+    sit, u_R, u_H = kernel_inputs(B, seed=B)
+    u = u_H.reshape(B, 2 * T)
+    others, trucks, theta = k._others(sit.x_R, u_R), sit.truck_positions(T, scenario.dynamics.dt), human.reward.theta
+    z = torch.randn(B, 2 * T, generator=torch.Generator().manual_seed(1), dtype=DTYPE)
+    calls = {
+        "others": lambda: k.others(sit.x_R, u_R),
+        "value": lambda: k.value(u, sit.x_H, others, trucks, theta),
+        "vgh": lambda: k.vgh(u, sit.x_H, others, trucks, theta),
+        "grads": lambda: k.grads(u, sit.x_H, sit.x_R, u_R, trucks, theta),
+        "mixed_vjp": lambda: k.mixed_vjp(u, sit.x_H, sit.x_R, u_R, trucks, theta, z),
+    }
+    for name, call in calls.items():
+        eager = call()
+        with kernels.compiled(True, kernel_cache):
+            fast = call()
+        for e, f in zip(eager if isinstance(eager, tuple) else (eager,), fast if isinstance(fast, tuple) else (fast,),
+                        strict=True):
+            torch.testing.assert_close(f, e, rtol=1e-10, atol=1e-10, msg=name)
+
+
+def test_a_kernel_is_compiled_once_then_loaded_from_the_cache(human, kernel_cache, kernel_inputs, caplog):
+    """A second, fresh RewardKernels of the same reward finds the library on disk: nothing is compiled."""
+    sit, u_R, _ = kernel_inputs(4, seed=0)
+    with kernels.compiled(True, kernel_cache):
+        RewardKernels(human.reward, T).others(sit.x_R, u_R)  # compiled here or by the test above
+        kernels._LOADED.clear()  # as in a new process
+        with caplog.at_level(logging.INFO, logger="hri_bench.planning.kernels"):
+            RewardKernels(human.reward, T).others(sit.x_R, u_R)
+    assert not [r for r in caplog.records if "compiled kernel" in r.getMessage()]
+
+
+def test_a_corrupt_cached_kernel_is_moved_aside_and_rebuilt(human, kernel_inputs, tmp_path, caplog):
+    """A truncated library is not loaded: it is moved aside with a warning naming it and compiled again."""
+    sit, u_R, _ = kernel_inputs(4, seed=0)
+    with kernels.compiled(True, tmp_path):
+        expected = RewardKernels(human.reward, T).others(sit.x_R, u_R)
+        (lib,) = tmp_path.glob("rollout_positions-*.pt2")
+        lib.write_bytes(lib.read_bytes()[:1000])
+        kernels._LOADED.clear()
+        with caplog.at_level(logging.WARNING, logger="hri_bench.planning.kernels"):
+            again = RewardKernels(human.reward, T).others(sit.x_R, u_R)
+    torch.testing.assert_close(again, expected, rtol=0, atol=0)
+    assert any(lib.name in r.getMessage() and "moved to" in r.getMessage() for r in caplog.records)
+    assert list(tmp_path.glob("rollout_positions-*.pt2.corrupt-*"))
