@@ -2,14 +2,17 @@
 
 What is measured (one torch thread, the conf/ defaults: merge scenario, default human, ppo learner):
 
-1. Env steps per second of `MergeVecEnv(n)` (one best-response call for all n sub-envs per step) and of
-   `DummyVecEnv` over n `MergeEnv`s (n calls with one member each), n = 1, 8, 32, on the same seeds and
-   the same seeded uniform random actions; `--vec-steps` vec steps each (episodes of 50 steps, so the
+1. Env steps per second of `MergeVecEnv(n)` (one best-response call for all n sub-envs per step), with the
+   planner's kernels compiled (planning/kernels.py, warm cache: one untimed step first) and eager, and of
+   `DummyVecEnv` over n `MergeEnv`s (n calls with one member each, eager), n = 1, 8, 32, on the same seeds
+   and the same seeded uniform random actions; `--vec-steps` vec steps each (episodes of 50 steps, so the
    timing includes auto-resets). CPU time (``time.process_time``) and wall time; and the largest
-   difference between the two envs' observations (they should agree, see tests/test_envs.py).
+   difference between the envs' observations (eager batched and dummy agree, see tests/test_envs.py;
+   compiled differs by rounding).
 2. PPO (SB3 defaults, the learner's n_envs and rollout_steps) for `--ppo-steps` env steps on the batched
-   env, and for one rollout on a DummyVecEnv of as many sub-envs: wall time per 10k env steps, and the
-   share of it spent inside the env's step.
+   env (compiled and eager), and for one rollout on a DummyVecEnv of as many sub-envs: wall time per 10k
+   env steps, and the share of it spent inside the env's step. Target (issue "planner speed"): the batched
+   env at 32 envs >= 1000 env steps per CPU-second.
 
 Writes benchmarks/results/env.json and env.txt. Other processes on the machine inflate wall times (the
 load average is recorded at start and end).
@@ -39,29 +42,39 @@ from hri_bench.envs.merge_env import MergeEnv  # noqa: E402
 from hri_bench.envs.vec_env import MergeVecEnv  # noqa: E402
 from hri_bench.envs.world import build_world, default_config, make_human  # noqa: E402
 from hri_bench.learners.ppo import PPOSettings  # noqa: E402
+from hri_bench.planning import kernels  # noqa: E402
 
 torch.set_num_threads(1)
 ROOT = Path(__file__).resolve().parents[1]
 
 
+KINDS = ("batched-compiled", "batched-eager", "dummy-eager")
+TARGET = (32, 1000.0)  # (n_envs, env steps per CPU-s) for the compiled batched env
+
+
 def make_envs(kind: str, n: int, cfg: dict) -> VecEnv:
     """The batched env or a DummyVecEnv of n single envs, each with its own fresh human."""
     scenario, human, env_cfg = build_world(cfg)
-    if kind == "batched":
+    if kind.startswith("batched"):
         return MergeVecEnv(n, scenario, human, env_cfg)
     return DummyVecEnv([lambda: MergeEnv(scenario, make_human(cfg, scenario), env_cfg) for _ in range(n)])
 
 
-def time_env(env: VecEnv, vec_steps: int, seed: int) -> tuple[dict[str, float], np.ndarray]:
+def time_env(env: VecEnv, vec_steps: int, seed: int, compiled: bool) -> tuple[dict[str, float], np.ndarray]:
     """Steps/s of `vec_steps` steps under seeded random actions; returns the timings and all observations."""
-    env.seed(seed)
-    obs = [env.reset()]
-    rng = np.random.default_rng(seed)
-    actions = rng.uniform(-1, 1, (vec_steps, env.num_envs, 2)).astype(np.float32)
-    c0, w0 = time.process_time(), time.perf_counter()
-    for a in actions:
-        obs.append(env.step(a)[0])
-    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    with kernels.compiled(compiled):
+        if compiled:  # load (or compile) the kernels outside the timing: one step from other starts, then reseed
+            env.seed(seed + 1)
+            env.reset()
+            env.step(np.zeros((env.num_envs, 2), dtype=np.float32))
+        env.seed(seed)
+        obs = [env.reset()]
+        rng = np.random.default_rng(seed)
+        actions = rng.uniform(-1, 1, (vec_steps, env.num_envs, 2)).astype(np.float32)
+        c0, w0 = time.process_time(), time.perf_counter()
+        for a in actions:
+            obs.append(env.step(a)[0])
+        cpu, wall = time.process_time() - c0, time.perf_counter() - w0
     steps = vec_steps * env.num_envs
     return {"env_steps": steps, "cpu_s": cpu, "wall_s": wall, "steps_per_cpu_s": steps / cpu,
             "steps_per_wall_s": steps / wall}, np.stack(obs)
@@ -87,9 +100,10 @@ def time_ppo(kind: str, settings: PPOSettings, cfg: dict, steps: int, seed: int)
     env_time = timed_step(env)
     model = PPO(settings.policy, env, n_steps=settings.n_steps, seed=seed, device="cpu", verbose=0, **dict(settings.ppo))
     steps = max(settings.steps_used(steps), settings.rollout_steps)
-    c0, w0 = time.process_time(), time.perf_counter()
-    model.learn(total_timesteps=steps)
-    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    with kernels.compiled(kind.endswith("compiled")):
+        c0, w0 = time.process_time(), time.perf_counter()
+        model.learn(total_timesteps=steps)
+        cpu, wall = time.process_time() - c0, time.perf_counter() - w0
     return {"env_steps": steps, "wall_s": wall, "cpu_s": cpu, "wall_s_per_10k": wall * 1e4 / steps,
             "cpu_s_per_10k": cpu * 1e4 / steps, "env_share": env_time() / wall}
 
@@ -100,8 +114,11 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--vec-steps", type=int, default=60, help="vec env steps timed per setting")
     ap.add_argument("--ppo-steps", type=int, default=10240, help="env steps of PPO on the batched env")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--kernel-cache", type=Path, default=ROOT / ".hri_cache/kernels",
+                    help="compiled-kernel cache (compiled once there if empty, outside the timings)")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks/results/env.json")
     args = ap.parse_args(argv)
+    kernels.configure(False, args.kernel_cache)
     cfg = default_config()
     settings = PPOSettings.from_config(cfg["learner"], horizon=int(cfg["planner"]["horizon"]))
     load0, t0 = os.getloadavg(), time.perf_counter()
@@ -113,30 +130,36 @@ def main(argv: list[str] | None = None) -> None:
     for n in args.n_envs:
         row = {"n_envs": n}
         observed = {}
-        for kind in ("batched", "dummy"):
-            row[kind], observed[kind] = time_env(make_envs(kind, n, cfg), args.vec_steps, args.seed)
-        row["speedup_wall"] = row["batched"]["steps_per_wall_s"] / row["dummy"]["steps_per_wall_s"]
-        row["speedup_cpu"] = row["batched"]["steps_per_cpu_s"] / row["dummy"]["steps_per_cpu_s"]
-        row["max_obs_diff"] = float(np.abs(observed["batched"] - observed["dummy"]).max())
+        for kind in KINDS:
+            row[kind], observed[kind] = time_env(make_envs(kind, n, cfg), args.vec_steps, args.seed,
+                                                 kind.endswith("compiled"))
+        b, d = row["batched-compiled"], row["dummy-eager"]
+        row["speedup_cpu_vs_dummy"] = b["steps_per_cpu_s"] / d["steps_per_cpu_s"]
+        row["speedup_cpu_vs_eager"] = b["steps_per_cpu_s"] / row["batched-eager"]["steps_per_cpu_s"]
+        row["max_obs_diff_eager"] = float(np.abs(observed["batched-eager"] - observed["dummy-eager"]).max())
+        row["max_obs_diff_compiled"] = float(np.abs(observed["batched-compiled"] - observed["batched-eager"]).max())
         envs.append(row)
-        print(f"  n_envs={n:3d}: batched {row['batched']['steps_per_wall_s']:7.1f}/s  dummy "
-              f"{row['dummy']['steps_per_wall_s']:7.1f}/s  (wall)  x{row['speedup_wall']:.2f}", flush=True)
+        print(f"  n_envs={n:3d}: " + "  ".join(f"{k} {row[k]['steps_per_cpu_s']:7.1f}/CPU-s" for k in KINDS), flush=True)
 
-    ppo = {"batched": time_ppo("batched", settings, cfg, args.ppo_steps, args.seed)}
-    print(f"  ppo batched: {ppo['batched']['wall_s_per_10k']:.1f} s / 10k steps", flush=True)
-    ppo["dummy"] = time_ppo("dummy", settings, cfg, settings.rollout_steps, args.seed)
-    print(f"  ppo dummy:   {ppo['dummy']['wall_s_per_10k']:.1f} s / 10k steps", flush=True)
+    ppo = {}
+    for kind in ("batched-compiled", "batched-eager"):
+        ppo[kind] = time_ppo(kind, settings, cfg, args.ppo_steps, args.seed)
+        print(f"  ppo {kind}: {ppo[kind]['cpu_s_per_10k']:.1f} CPU-s / 10k steps", flush=True)
+    ppo["dummy-eager"] = time_ppo("dummy-eager", settings, cfg, settings.rollout_steps, args.seed)
+    print(f"  ppo dummy:   {ppo['dummy-eager']['cpu_s_per_10k']:.1f} CPU-s / 10k steps", flush=True)
     load1 = os.getloadavg()
 
-    lines.append(f"env steps per second, {args.vec_steps} vec steps per setting, seeded uniform random actions "
+    lines.append(f"env steps per CPU-second, {args.vec_steps} vec steps per setting, seeded uniform random actions "
                  "(episodes of 50 steps; auto-resets included)")
-    lines.append(f"{'n_envs':>6}  {'batched/wall-s':>14}  {'batched/CPU-s':>13}  {'dummy/wall-s':>12}  "
-                 f"{'dummy/CPU-s':>11}  {'x wall':>6}  {'x CPU':>6}  {'max |obs diff|':>14}")
+    lines.append(f"{'n_envs':>6}" + "".join(f"{k:>18}" for k in KINDS)
+                 + f"{'x dummy':>9}{'x eager':>9}{'target':>8}{'met':>5}{'|obs diff| eager':>18}{'compiled':>10}")
     for r in envs:
-        b, d = r["batched"], r["dummy"]
-        lines.append(f"{r['n_envs']:>6}  {b['steps_per_wall_s']:>14.1f}  {b['steps_per_cpu_s']:>13.1f}  "
-                     f"{d['steps_per_wall_s']:>12.1f}  {d['steps_per_cpu_s']:>11.1f}  {r['speedup_wall']:>6.2f}  "
-                     f"{r['speedup_cpu']:>6.2f}  {r['max_obs_diff']:>14.2e}")
+        tgt = TARGET[1] if r["n_envs"] == TARGET[0] else None
+        met = "-" if tgt is None else ("yes" if r["batched-compiled"]["steps_per_cpu_s"] >= tgt else "no")
+        lines.append(f"{r['n_envs']:>6}" + "".join(f"{r[k]['steps_per_cpu_s']:>18.1f}" for k in KINDS)
+                     + f"{r['speedup_cpu_vs_dummy']:>9.2f}{r['speedup_cpu_vs_eager']:>9.2f}"
+                     + f"{'-' if tgt is None else f'{tgt:.0f}':>8}{met:>5}"
+                     + f"{r['max_obs_diff_eager']:>18.2e}{r['max_obs_diff_compiled']:>10.1e}")
     lines.append(f"PPO (SB3 defaults, n_envs={settings.n_envs}, rollout_steps={settings.rollout_steps}, "
                  f"n_steps={settings.n_steps})")
     for kind, p in ppo.items():

@@ -17,7 +17,6 @@ import platform
 import time
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import torch
 from hydra import compose, initialize_config_dir
@@ -37,7 +36,7 @@ def trial_config(human: str, episodes: int, overrides: list[str]) -> dict:
     """The resolved config of an oracle trial against `human` on the first `episodes` test episodes."""
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("config", overrides=["learner=oracle", f"human={human}", f"n_test_episodes={episodes}",
-                                           "cache_dir=null", *overrides])
+                                           f"cache_dir={ROOT / '.hri_cache'}", *overrides])  # compiled kernels kept
     return OmegaConf.to_container(cfg, resolve=True)
 
 
@@ -54,7 +53,7 @@ def row(human: str, episodes: int, overrides: list[str]) -> dict[str, float]:
         "test_reward": s["test_reward"], "merge_front_rate": s["merge_front_rate"],
         "merge_behind_rate": s["merge_behind_rate"], "collisions": s["collisions"], "offroad": s["offroad"],
         # the oracle's predicted first human control against the executed one: 0 where its model is exact
-        "model_error": float(np.abs(res.episodes.predicted_H[:, :, 0] - res.episodes.u_H).max()),
+        "model_error": s["prediction_error"],
         "human_unconverged_rate": s.get("human_unconverged_rate", float("nan")),
         "planner_unconverged_rate": s.get("planner_unconverged_rate", float("nan")),
         "cpu_time": time.process_time() - c, "wall_time": time.perf_counter() - t,
@@ -63,7 +62,7 @@ def row(human: str, episodes: int, overrides: list[str]) -> dict[str, float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--episodes", type=int, default=6, help="the first N fixed test episodes (N >= 1)")
+    ap.add_argument("--episodes", type=int, default=50, help="the first N fixed test episodes (N >= 1)")
     ap.add_argument("--humans", default=",".join(HUMANS), help="comma-separated human config names")
     ap.add_argument("--out", default=str(ROOT / "benchmarks/results/humans"), help="output path without suffix")
     ap.add_argument("--update", action="store_true", help="keep the other humans' rows of an existing table")

@@ -24,6 +24,7 @@ import os
 import platform
 import tempfile
 import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -187,16 +188,26 @@ class Kernel:
         def flat(*xs: torch.Tensor) -> Any:  # a plain function of the tensors (make_fx reads the signature)
             return fn(*xs)
 
-        graph = make_fx(flat, tracing_mode="symbolic", _allow_non_fake_inputs=True)(*examples)
-        batch = Dim("batch", min=1, max=1 << 24)
-        dynamic = tuple(None if i in self.static else {0: batch} for i in range(len(examples)))
-        program = export(graph, tuple(examples), dynamic_shapes=dynamic, strict=False)
+        with _quiet_torch():
+            graph = make_fx(flat, tracing_mode="symbolic", _allow_non_fake_inputs=True)(*examples)
+            batch = Dim("batch", min=1, max=1 << 24)
+            dynamic = tuple(None if i in self.static else {0: batch} for i in range(len(examples)))
+            program = export(graph, tuple(examples), dynamic_shapes=dynamic, strict=False)
         tmp = path.with_name(f".{os.getpid()}-{path.name}")  # same directory: the rename is atomic
         try:
-            aoti_compile_and_package(program, package_path=str(tmp))
+            with _quiet_torch():
+                aoti_compile_and_package(program, package_path=str(tmp))
             os.replace(tmp, path)  # atomic: a reader never sees half a library
         finally:
             tmp.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def _quiet_torch() -> Iterator[None]:
+    """Silence the FutureWarnings torch 2.13's export/AOTInductor raise about their own pytree use (LeafSpec)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=r".*LeafSpec.*", category=FutureWarning)
+        yield
 
 
 def _try_load(path: Path) -> Callable[..., Any] | None:
@@ -208,7 +219,8 @@ def _try_load(path: Path) -> Callable[..., Any] | None:
     try:
         # The flat entry point: the packaged model's __call__ re-parses its pytree specs on every call
         # (~60 us), more than a small kernel computes.
-        return aoti_load_package(str(path)).loader.boxed_run
+        with _quiet_torch():
+            return aoti_load_package(str(path)).loader.boxed_run
     except Exception as e:  # noqa: BLE001 - any failure to load means: compile again
         aside = path.with_name(f"{path.name}.corrupt-{int(time.time())}")
         os.replace(path, aside)
