@@ -15,6 +15,8 @@ torch_threads: ${oc.decode:${oc.env:SLURM_CPUS_PER_TASK,1}}   # torch.set_num_th
                          # a Slurm job's CPUs (cpus_per_task), else 1
 progress: false          # tqdm bars over collection, training and episode steps (single runs; sweeps print joblib's lines)
 resume: true             # in a -m sweep, skip a trial whose hash (hri_bench/resume.py) matches a FINISHED run
+resume_export: ${oc.env:HRI_BENCH_RESULTS,results}   # ...or a trial of this committed export (<repo>/results/,
+                         # analysis/export.py): a sweep continues on a new machine; null: the store only
 train_human: null        # transfer: the human config the model was trained against (null: the trial's `human`)
 cache_dir: .hri_cache    # datasets and trained models by config hash (relative to the launch dir); null: off
 tracking:

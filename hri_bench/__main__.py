@@ -12,9 +12,10 @@ a trial that fails later ends its run FAILED and exits 1 with one line (HYDRA_FU
 traceback); SIGTERM/SIGINT end its run KILLED (exit 143/130).
 
 In a sweep every trial is a child run of the sweep's parent run (hri_bench/callbacks.py). With
-`resume=true` (the default) a trial whose hash (hri_bench/resume.py) matches a FINISHED run is skipped
-and returns that run's test reward, so re-running an interrupted sweep runs only the missing, failed and
-killed trials. A trial that raises (a bad value included) is a FAILED run with its error; the others go on.
+`resume=true` (the default) a trial whose hash (hri_bench/resume.py) matches a FINISHED run, or a trial
+of the committed export (`resume_export`, results/), is skipped and returns that run's test reward, so
+re-running an interrupted sweep runs only the missing, failed and killed trials. A trial that raises (a bad
+value included) is a FAILED run with its error; the others go on.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from hri_bench.signals import Stopped, TrialStopped, stop_on_signals
 ROOT = Path(__file__).resolve().parent.parent
 CONF = str(ROOT / "conf")
 os.environ.setdefault("HRI_BENCH_SWEEPS", str(ROOT / "sweeps"))  # conf/config.yaml's hydra.searchpath
+os.environ.setdefault("HRI_BENCH_RESULTS", str(ROOT / "results"))  # conf/config.yaml's resume_export
 # What a bad config value raises while the world, planner and learner are built (before any work).
 CONFIG_ERRORS = (ValueError, KeyError, TypeError, AttributeError, IndexError)
 FULL_ERROR = os.environ.get("HYDRA_FULL_ERROR") == "1"  # set by the user: tracebacks instead of one line
@@ -128,7 +130,7 @@ def single_trial(resolved: dict[str, Any]) -> float:
 def sweep_trial(resolved: dict[str, Any]) -> float:
     """One trial of a sweep: skipped if finished before, else a child run; a bad value fails only this trial."""
     from hri_bench import tracking
-    from hri_bench.resume import trial_hash
+    from hri_bench.resume import exported_trials, trial_hash
     from hri_bench.trial import build_setup, run_name, run_trial
     from hri_bench.validation import check_cache_dir, validate
 
@@ -143,6 +145,12 @@ def sweep_trial(resolved: dict[str, Any]) -> float:
             reward = done.metrics.get("test_reward", float("nan"))
             print(f"{name}: already finished in run {done.run_id}, skipped (test_reward {reward:.3f})")
             return reward
+        exported = exported_trials(resolved.get("resume_export")).get(key)
+        if exported is not None:  # finished on another machine: its results are committed files
+            tracking.note_exported(uri, parent, key, f"{exported.where}:{exported.run_id}")
+            print(f"{name}: already finished (run {exported.run_id} in {exported.where}), skipped "
+                  f"(test_reward {exported.test_reward:.3f})")
+            return exported.test_reward
     try:
         with stop_on_signals(), tracking.trial_run(uri, experiment, name, _tags(resolved, key), parent) as log:
             tracking.note_trial(uri, parent, key, log.run_id)

@@ -129,7 +129,8 @@ def report(uri: str, parent_id: str) -> bool:
     from hri_bench.resume import failure_line
 
     kids = tracking.children(uri, parent_id)
-    members = tracking.sweep_members(tracking.get_run(uri, parent_id))
+    parent = tracking.get_run(uri, parent_id)
+    members = tracking.sweep_members(parent)
     seen = {k.tags.get("overrides", "") for k in kids}
     launcher = {o.overrides: o for o in SWEEP.jobs}
     failed = killed = 0
@@ -158,6 +159,7 @@ def report(uri: str, parent_id: str) -> bool:
             print(failure_line("", o.overrides, o.error, o.status), file=sys.stderr)
     finished = len(done)
     skipped = sum(run_id not in {k.run_id for k in kids} for run_id in members.values())
+    skipped += len(set(tracking.sweep_exported(parent)) - set(members))  # finished on another machine, exported
     print(f"hri_bench: sweep: {finished} trials finished, {skipped} skipped (already finished), {failed} failed, "
           f"{killed} killed", file=sys.stderr)
     return bool(failed or killed)

@@ -10,12 +10,16 @@ against is the same trial as the s0 one.
 
 from __future__ import annotations
 
+import csv
 from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from hri_bench.cache import spec_key
 
-NOT_RESULT_KEYS = frozenset({"tracking", "progress", "cache_dir", "torch_threads", "resume", "scale"})
+NOT_RESULT_KEYS = frozenset({"tracking", "progress", "cache_dir", "torch_threads", "resume", "resume_export", "scale"})
+EXPORT_TRIALS = "trials.csv"  # one row per finished trial of an exported sweep: results/<scale>/<sweep>/trials.csv
 DESIGN_KEY = "design"  # a sweep file's table of sizes per scale (already resolved into the trial's keys)
 
 
@@ -37,3 +41,28 @@ def failure_line(name: str, overrides: str, error: str, status: str = "failed") 
     error = " ".join(error.split()) or "no error recorded (killed?)"
     where = f"{name} [{overrides}]" if name and overrides else name or f"[{overrides}]"
     return f"hri_bench: trial {status}: {where}: {error[:300]}"
+
+
+@dataclass(frozen=True)
+class ExportedTrial:
+    """A finished trial found in a committed export (analysis/export.py) rather than in the store."""
+
+    run_id: str  # its run in the store it was exported from
+    test_reward: float
+    where: Path  # the export's trials.csv
+
+
+def exported_trials(results: str | Path | None) -> dict[str, ExportedTrial]:
+    """trial_hash -> the exported trial, over every `<scale>/<sweep>/trials.csv` under `results` (none if null).
+
+    A sweep continued on a new machine (empty store) skips what an earlier machine finished and exported.
+    """
+    out: dict[str, ExportedTrial] = {}
+    if not results or not Path(results).is_dir():
+        return out
+    for path in sorted(Path(results).glob(f"*/*/{EXPORT_TRIALS}")):
+        with open(path, newline="") as f:
+            for row in csv.DictReader(f):
+                reward = row.get("test_reward") or "nan"
+                out[row["trial_hash"]] = ExportedTrial(row.get("run_id", ""), float(reward), path)
+    return out

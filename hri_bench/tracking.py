@@ -261,6 +261,7 @@ def _close(client: MlflowClient, run_id: str, status: str, tags: Mapping[str, st
 # --- Sweeps: resume, membership, failure reports (hri_bench/__main__.py, hri_bench/callbacks.py) ---------------
 
 TRIAL_TAG = "trial."  # parent-run tag `trial.<hash>` = id of the run that holds that trial's result
+EXPORTED_TAG = "exported."  # parent-run tag `exported.<hash>` = the export (and run id there) holding it
 
 
 @dataclass(frozen=True)
@@ -300,6 +301,17 @@ def note_trial(uri: str, parent: str | None, trial_hash: str, run_id: str) -> No
     """Record on the sweep's parent run (if any) which run holds this trial: run here, or skipped as finished."""
     if parent:
         MlflowClient(uri).set_tag(parent, TRIAL_TAG + trial_hash, run_id)
+
+
+def note_exported(uri: str, parent: str | None, trial_hash: str, where: str) -> None:
+    """Record on the sweep's parent run (if any) that this trial was skipped as finished in a committed export."""
+    if parent:
+        MlflowClient(uri).set_tag(parent, EXPORTED_TAG + trial_hash, where[:5000])
+
+
+def sweep_exported(parent: RunInfo) -> dict[str, str]:
+    """trial hash -> where in the export, of every trial the sweep skipped as exported (not in this store)."""
+    return {k[len(EXPORTED_TAG):]: v for k, v in parent.tags.items() if k.startswith(EXPORTED_TAG)}
 
 
 def get_run(uri: str, run_id: str) -> RunInfo:

@@ -229,7 +229,7 @@ def rules(cfg: Mapping) -> list[tuple[str, Check]]:
     top: list[tuple[str, Check]] = [
         ("seed", integer(0, SEED_MAX)), ("n_samples", integer(0)), ("n_test_episodes", integer(1)),
         ("torch_threads", integer(1)), ("progress", boolean()), ("resume", boolean()),
-        ("cache_dir", optional(text())),
+        ("cache_dir", optional(text())), ("resume_export", optional(text())),
         ("tracking", mapping()), ("tracking.uri", optional(text())), ("tracking.experiment", text()),
         ("tracking.plot_episodes", optional(integer(0))), ("tracking.parent_run", optional(text())),
         *human_rules("human"), ("train_human", optional(mapping())),

@@ -17,6 +17,8 @@ CONF = Path(__file__).resolve().parents[1] / "conf"
 # The suite runs the planner eager (conf/planner/nested.yaml reads this; subprocesses inherit it): compiling
 # its kernels from a clean cache takes minutes. tests/test_kernels.py tests the compiled path itself.
 os.environ["HRI_BENCH_COMPILE"] = "false"
+# Sweeps in tests resume from their own stores only, never from the study's committed export (results/).
+os.environ["HRI_BENCH_RESULTS"] = str(Path(__file__).resolve().parent / "no-export")
 
 
 def load_conf(group: str, name: str) -> dict:

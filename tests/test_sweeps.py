@@ -143,7 +143,7 @@ def test_transfer_trains_against_the_default_human_and_shares_s0s_trials():
 def test_trial_hash_ignores_what_changes_no_result():
     base = composed("learner=oracle")
     moved = composed("learner=oracle", "tracking.uri=sqlite:////tmp/elsewhere.db", "progress=true",
-                     "cache_dir=null", "torch_threads=2", "resume=false")
+                     "cache_dir=null", "torch_threads=2", "resume=false", "resume_export=/elsewhere")
     assert trial_hash(base) == trial_hash(moved)
     assert trial_hash(base) != trial_hash(composed("learner=oracle", "seed=1"))
     assert trial_hash(base) != trial_hash(composed("learner=oracle", "n_test_episodes=49"))
@@ -177,6 +177,26 @@ def test_a_killed_sweep_resumes_without_rerunning_finished_trials(tmp_path):
     rerun = [run for run, _, _, p in trials(db) if p == parent]
     assert len(rerun) == 4 - len(done)
     assert f"{4 - len(done)} trials finished, {len(done)} skipped" in res.stderr
+
+
+def test_a_sweep_continues_on_a_new_machine_from_the_committed_export(tmp_path):
+    from analysis import export
+
+    old, new, results = tmp_path / "old", tmp_path / "new", tmp_path / "results"
+    old.mkdir(), new.mkdir()
+    sweep = ["-m", "+sweep=s0", *FAST, "hydra.launcher.n_jobs=1"]
+    assert cli(*sweep, "seed=0,1", cwd=old).returncode == 0
+    assert export.main(["--tracking-uri", f"sqlite:///{old / 'mlflow.db'}", "--out", str(results)]) == 0
+    exported = {h for _, _, h, _ in trials(old / "mlflow.db")}
+
+    # The old machine is gone; the new one has the committed export and an empty store.
+    res = cli(*sweep, "seed=0,1,2", f"resume_export={results}", cwd=new)
+    assert res.returncode == 0, res.stderr[-3000:]
+    ran = trials(new / "mlflow.db")
+    assert len(ran) == 1 and ran[0][2] not in exported  # only seed 2 ran
+    assert res.stdout.count("skipped") == 2 and str(results) in res.stdout
+    assert "1 trials finished, 2 skipped (already finished)" in res.stderr
+    assert parents(new / "mlflow.db")[-1][1] == "FINISHED"
 
 
 def test_failing_trials_are_reported_and_do_not_stop_the_others(tmp_path):
