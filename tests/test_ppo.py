@@ -137,3 +137,12 @@ def test_the_command_line_trains_once_and_a_repeated_trial_comes_from_the_cache(
         cached = [v for (v,) in c.execute("SELECT value FROM metrics WHERE key = 'model_from_cache' ORDER BY timestamp")]
         assets = [k for (k,) in c.execute("SELECT DISTINCT key FROM metrics WHERE key LIKE 'train.%'")]
     assert cached == [0.0, 1.0] and "train.return_mean" in assets
+
+
+def test_a_transfer_trial_trains_against_the_training_human_it_is_cached_under(tmp_path):
+    cfg = tiny(tmp_path, "n_samples=32", "human=myopic", "+human@train_human=aggressive")
+    learner = build_setup(cfg).learner
+    env_human = learner.make_env().core.human
+    assert type(env_human).__name__ == type(learner.setup.train_human).__name__ != type(learner.setup.human).__name__
+    assert learner.spec()["human"]["name"] == "aggressive"  # the cache key names the human it trained against
+

@@ -211,8 +211,10 @@ class PPOLearner(TrainedLearner):
         return self.spec_for(self.steps_used)
 
     def make_env(self) -> MergeVecEnv:
+        """The training env: its human is the one the model is trained (and cached) against, `train_human`."""
         s = self.setup
-        return MergeVecEnv(self.settings.n_envs, s.scenario, make_human(s.cfg, s.scenario), self.settings.env)
+        human = make_human({**s.cfg, "human": s.data_human_cfg}, s.scenario)
+        return MergeVecEnv(self.settings.n_envs, s.scenario, human, self.settings.env)
 
     def make_model(self, env: MergeVecEnv) -> PPO:
         st = self.settings
