@@ -7,7 +7,7 @@ isolation:                 # the human drives alone: pre-training data of tom an
   lateral_offset: 0.04     # start up to this far from the lane centre (so lane keeping shows in the data)
   heading_offset: 0.1      # rad, either side of straight up the road
   human_speed: [0.5, 1.1]  # below and above the human's top speed (~0.87): acceleration and braking
-  robot_behind: 3.0        # robot parked this far behind: ~75 sigma_car, beyond every feature's reach
+  robot_behind: 3.0        # robot starts this far behind (constant velocity): ~75 sigma_car, beyond every feature's reach
 off_policy:                # the robot keeps a constant velocity near the human (tom, mb_off)
   robot_lanes: [0, 1, 2]
   human_lanes: [0, 1]

@@ -1,6 +1,6 @@
 """Collectors of each data distribution of the paper; every one returns exactly `n_steps` executed steps.
 
-- ``isolation``:  the human drives alone (the robot parked far behind, no trucks): pre-training data.
+- ``isolation``:  the human drives alone (the robot far behind at constant velocity, no trucks): pre-training data.
 - ``off_policy``: the robot keeps a constant velocity near the human, from varied relative positions and lanes.
 - ``on_policy``:  the robot plans with the learner's current human model against the true human.
 - ``idealized``:  the robot plans with the true human's own model (the oracle), from training starts.
@@ -74,7 +74,7 @@ def _choice(options: Sequence[int], n: int, g: torch.Generator, n_lanes: int) ->
 
 
 def isolation_starts(scenario: Scenario, cfg: Mapping, n: int, g: torch.Generator) -> Situation:
-    """The human alone: any lane, off-centre and slightly turned; the robot parked far behind; no trucks."""
+    """The human alone: any lane, off-centre and slightly turned; the robot far behind at constant velocity; no trucks."""
     centres = torch.tensor(scenario.road.centres, dtype=DTYPE)
     lanes = _choice(cfg["human_lanes"], n, g, len(centres))
     off = float(cfg["lateral_offset"])
