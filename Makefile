@@ -43,6 +43,7 @@ test-cluster: install
 
 bench: install
 	$(BIN)/python benchmarks/bench_planner.py
+	$(BIN)/python benchmarks/bench_trials.py
 	$(BIN)/python benchmarks/bench_env.py
 	$(BIN)/python benchmarks/bench_irl.py
 	$(BIN)/python benchmarks/irl_recovery.py

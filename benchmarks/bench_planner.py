@@ -294,7 +294,36 @@ def fmt(x: float | None, spec: str = ".2f") -> str:
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, spec)
 
 
+class _Tee(io.TextIOBase):
+    """stdout that also keeps what was printed (the report is written to <out>.txt beside the JSON)."""
+
+    def __init__(self, inner: io.TextIOBase) -> None:
+        self.inner, self.kept = inner, io.StringIO()
+
+    def write(self, s: str) -> int:
+        self.kept.write(s)
+        return self.inner.write(s)
+
+    def flush(self) -> None:
+        self.inner.flush()
+
+
 def main(argv: list[str] | None = None) -> None:
+    tee = _Tee(sys.stdout)
+    sys.stdout = tee
+    try:
+        _main(argv)
+    finally:
+        sys.stdout = tee.inner
+    out = _OUT[0]
+    out.with_suffix(".txt").write_text("".join(ln for ln in tee.kept.getvalue().splitlines(keepends=True)
+                                               if not ln.startswith("wrote ")))
+
+
+_OUT: list[Path] = [ROOT / "benchmarks/results/planner.json"]
+
+
+def _main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--batch-sizes", type=int, nargs="+", default=None,
                     help="batch sizes B (default 1 16 50 256 1024; with --quick 1 16 50)")
@@ -458,7 +487,8 @@ def main(argv: list[str] | None = None) -> None:
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2))
-    print(f"wrote {args.out}")
+    _OUT[0] = args.out
+    print(f"wrote {args.out} and {args.out.with_suffix('.txt')}")
 
 
 if __name__ == "__main__":

@@ -9,7 +9,8 @@ logging and the trajectory plot. CPU time is the user + system time of the finis
 Trials (issue "planner speed" targets):
 - `learner=oracle n_test_episodes=50`: <= 30 CPU-s with a warm kernel cache; the cold run (empty cache)
   is reported too; and the same trial with `planner.compile=false` (eager), for the speed-up;
-- `learner=mb_i n_samples=2000 n_test_episodes=4`: <= 180 s (warm kernel cache, empty data/model cache).
+- `learner=mb_i n_samples=2000 n_test_episodes=4`: <= 180 s (warm kernel cache: an untimed `n_samples=50` run
+  compiles the network's kernels first; empty data/model cache).
 
 Writes benchmarks/results/trials.json and trials.txt.
 """
@@ -29,10 +30,12 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-TRIALS = {  # name -> (overrides, target CPU-s or None)
+TRIALS = {  # name -> (overrides, target CPU-s or None), run in this order (the oracle's cold run compiles first)
     "oracle-50": (["learner=oracle", "n_test_episodes=50"], 30.0),
     "mb_i-2000": (["learner=mb_i", "n_samples=2000", "n_test_episodes=4"], 180.0),
 }
+# An untimed small run before a warm trial compiles the kernels the oracle's runs did not need (the network's).
+PRIME = {"mb_i-2000": ["learner=mb_i", "n_samples=50", "n_test_episodes=1"]}
 LINE = re.compile(r"test_reward (?P<reward>-?[\d.]+) merge_front (?P<front>[\d.]+) collisions (?P<coll>\d+)")
 
 
@@ -63,7 +66,7 @@ def run(overrides: list[str], workdir: Path, kernels: Path, env: dict[str, str])
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workdir", type=Path, default=Path("/tmp/hri_bench_trials"))
-    ap.add_argument("--trials", nargs="+", choices=sorted(TRIALS), default=sorted(TRIALS))
+    ap.add_argument("--trials", nargs="+", choices=list(TRIALS), default=list(TRIALS))
     ap.add_argument("--no-cold", action="store_true", help="keep the kernel cache of an earlier run (no cold run)")
     ap.add_argument("--no-eager", action="store_true", help="skip the eager (planner.compile=false) oracle run")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks/results/trials")
@@ -83,6 +86,8 @@ def main(argv: list[str] | None = None) -> None:
         runs = []
         if name == "oracle-50" and not args.no_cold:
             runs.append(("cold", run(overrides, args.workdir, kernels, env)))
+        if name in PRIME:
+            run(PRIME[name], args.workdir, kernels, env)  # untimed: compiles what this trial alone uses
         runs.append(("warm", run(overrides, args.workdir, kernels, env)))
         if name == "oracle-50" and not args.no_eager:
             runs.append(("eager", run([*overrides, "planner.compile=false"], args.workdir, kernels, env)))
