@@ -139,6 +139,12 @@ def _comparisons() -> list[Comparison]:
 COMPARISONS = _comparisons()
 
 
+def _shown(path: Path) -> str:
+    """A path relative to the repository when inside it (generated tables carry no machine's paths)."""
+    p = Path(path).resolve()
+    return str(p.relative_to(export.ROOT)) if p.is_relative_to(export.ROOT) else str(p)
+
+
 @dataclass
 class Results:
     """The exported sweeps of one scale, read on demand; arms of comparisons as seeds x episodes frames."""
@@ -151,7 +157,7 @@ class Results:
         """(trials with every param, long episodes) of an exported sweep; LookupError if it is not exported."""
         if name not in self._sweeps:
             if not export.exported(self.root, self.scale, name):
-                raise LookupError(f"sweep {name} ({self.scale}) is not in the export {self.root}")
+                raise LookupError(f"sweep {name} ({self.scale}) is not in the export {_shown(self.root)}/")
             _, trials, episodes = export._read(export.sweep_dir(self.root, self.scale, name))
             self._sweeps[name] = trials, episodes
         return self._sweeps[name]
@@ -295,9 +301,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--resamples", type=int, default=N_RESAMPLES, help=f"bootstrap resamples (default {N_RESAMPLES})")
     args = p.parse_args(argv)
     rows = evaluate(Results(args.results, args.scale), margin=args.margin, alpha=args.alpha, n_resamples=args.resamples)
-    source = args.results.resolve()
-    shown = source.relative_to(export.ROOT) if source.is_relative_to(export.ROOT) else source
-    text = table(rows, args.scale, str(shown), args.margin, args.alpha)
+    text = table(rows, args.scale, _shown(args.results), args.margin, args.alpha)
     if args.out is None:
         print(text, end="")
     else:
