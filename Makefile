@@ -32,7 +32,7 @@ figures: install
 	$(BIN)/python -m analysis --scale $(SCALE) -- $(OVERRIDES)
 
 test: install
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile   # two workers, one test file each at a time
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile --durations=25   # two workers, one test file each at a time; the 25 slowest tests listed
 
 # Sweeps on a real Slurm cluster: a single-node one on this machine (root; Debian's slurm-wlm, munge, slurmdbd
 # and MariaDB, installed if missing), then tests/test_cluster.py, then down again (KEEP_CLUSTER=1 keeps it up).
