@@ -27,16 +27,18 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from analysis.runs import COLUMNS, EPISODE_REWARDS, IDENTITY, SweepRuns, load_sweep, with_episode_rewards
+from hri_bench.resume import EXPORT_TRIALS, NOT_RESULT_KEYS
 
 if TYPE_CHECKING:  # light imports: the trial launcher calls finished_trials (torch, matplotlib only where drawn)
     from analysis.trajectories import EpisodeSource, TrialEpisodes
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "results"
-TRIALS, EPISODES, SWEEP, TRAJECTORIES = "trials.csv", "episodes.csv", "sweep.json", "trajectories"
+TRIALS, EPISODES, SWEEP, TRAJECTORIES = EXPORT_TRIALS, "episodes.csv", "sweep.json", "trajectories"
 FLOAT_FORMAT = "%.10g"  # 10 significant digits: rewards of -600..0 to 1e-7, far below any difference that matters
 PARAM = "params."
-SKIPPED_PARAMS = ("tracking", "progress", "cache_dir", "torch_threads", "resume")  # where/how it ran, not what
+# Where/how it ran, not what: the keys the trial hash ignores, except `scale` (an identity column).
+SKIPPED_PARAMS = tuple(sorted(NOT_RESULT_KEYS - {"scale"}))
 TEXT = ["run_id", "learner", "human", "train_human", "scenario", "sweep", "scale", "trial_hash"]
 SORT = ["learner", "human", "train_human", "scenario", "n_samples", "seed", "trial_hash"]
 PANEL_ARRAYS = ("robot", "human", "trucks", "rewards", "predicted_H")  # what a trajectory panel draws
@@ -198,7 +200,8 @@ def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool =
     trials = trials.sort_values(SORT, na_position="first", kind="stable").reset_index(drop=True)
     order = {h: i for i, h in enumerate(trials["trial_hash"])}
     episodes = episodes.sort_values(["trial_hash", "episode"], key=lambda c: c.map(order) if c.name == "trial_hash" else c)
-    params = sorted(c for c in trials.columns if c.startswith(PARAM))
+    params = sorted(c for c in trials.columns if _kept_param(c))  # an older export's skipped keys drop out too
+    trials = trials.drop(columns=[c for c in trials.columns if c.startswith(PARAM) and c not in params])
     constant = [c for c in params if trials[c].notna().all() and trials[c].nunique() == 1]
     metrics = sorted(c for c in trials.columns if c not in ("run_id", *IDENTITY) and not c.startswith(PARAM))
     d.mkdir(parents=True, exist_ok=True)
