@@ -29,7 +29,7 @@ from omegaconf import OmegaConf
 from analysis.runs import COLUMNS, EPISODE_REWARDS, IDENTITY, SweepRuns, load_sweep, with_episode_rewards
 from hri_bench.resume import EXPORT_TRIALS, NOT_RESULT_KEYS
 
-if TYPE_CHECKING:  # light imports: the trial launcher calls finished_trials (torch, matplotlib only where drawn)
+if TYPE_CHECKING:  # light imports (torch, matplotlib only where drawn)
     from analysis.trajectories import EpisodeSource, TrialEpisodes
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -85,20 +85,6 @@ def load_export(results: Path, name: str, scale: str) -> SweepRuns:
     episodes = episodes[["run_id", *[c for c in episodes.columns if c != "run_id"]]]
     return SweepRuns(name, scale, meta.get("parent_run_id"), meta.get("parent_status"), meta.get("overrides", []),
                      with_episode_rewards(frame, episodes), int(meta.get("unfinished", 0)), episodes, params, str(d))
-
-
-def finished_trials(results: Path = RESULTS) -> dict[str, dict[str, float]]:
-    """trial_hash -> summary metrics of every trial in the export (any scale, any sweep).
-
-    The trial launcher can skip a trial whose hash is here, as it skips one FINISHED in the store.
-    """
-    out: dict[str, dict[str, float]] = {}
-    for path in sorted(Path(results).glob(f"*/*/{TRIALS}")):
-        _, trials = _read_trials(path.parent)
-        metrics = [c for c in trials.columns if c not in ("run_id", *IDENTITY) and not c.startswith(PARAM)]
-        for _, row in trials.iterrows():
-            out[row["trial_hash"]] = {m: float(row[m]) for m in metrics if pd.notna(row[m])}
-    return out
 
 
 class ExportEpisodes:

@@ -18,6 +18,7 @@ from omegaconf import OmegaConf
 from analysis import __main__ as analysis_cli
 from analysis import export, verdicts
 from analysis.runs import COLUMNS, SweepRuns, load_sweep, with_episode_rewards
+from hri_bench.resume import exported_trials
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO_CFG = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "scenario" / "merge.yaml"))
@@ -116,9 +117,9 @@ def test_a_sweep_continues_on_a_new_machine_from_the_export(store, tmp_path):
 
     results = tmp_path / "results"
     export.main(["--tracking-uri", store, "--out", str(results)])
-    first = export.finished_trials(results)
+    first = exported_trials(results)  # what a sweep on the new machine skips
     old = load_sweep(store, "hri_bench", "s0", "smoke").frame.set_index("trial_hash")["test_reward"]
-    assert {h: m["test_reward"] for h, m in first.items()} == pytest.approx(old.to_dict(), rel=1e-9)
+    assert {h: e.test_reward for h, e in first.items()} == pytest.approx(old.to_dict(), rel=1e-9)
     # The new machine's store holds only the trial it ran (the launcher skipped the exported ones).
     uri = f"sqlite:///{tmp_path / 'new.db'}"
     parent = tracking.start_parent(uri, "hri_bench", "sweep s0 | smoke", {"sweep.overrides": "+sweep=s0"},
@@ -128,7 +129,7 @@ def test_a_sweep_continues_on_a_new_machine_from_the_export(store, tmp_path):
     assert export.main(["--tracking-uri", uri, "--out", str(results)]) == 0
     merged = export.load_export(results, "s0", "smoke")
     assert sorted(merged.frame["seed"]) == [0, 1, 2]
-    assert set(export.finished_trials(results)) == {*first, "tom0000000000002"}
+    assert set(exported_trials(results)) == {*first, "tom0000000000002"}
     assert merged.frame.set_index("seed").loc[2, "episode_rewards"] == (-30.0, -31.0, -29.0)
     assert len(list((results / "smoke" / "s0" / "trajectories").glob("*.npz"))) == 2  # cv's (old store) and tom's
     export.main(["--tracking-uri", uri, "--out", str(results), "--replace"])
