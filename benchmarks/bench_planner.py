@@ -312,18 +312,15 @@ def main(argv: list[str] | None = None) -> None:
     tee = _Tee(sys.stdout)
     sys.stdout = tee
     try:
-        _main(argv)
+        out = _main(argv)
     finally:
         sys.stdout = tee.inner
-    out = _OUT[0]
     out.with_suffix(".txt").write_text("".join(ln for ln in tee.kept.getvalue().splitlines(keepends=True)
                                                if not ln.startswith("wrote ")))
 
 
-_OUT: list[Path] = [ROOT / "benchmarks/results/planner.json"]
-
-
-def _main(argv: list[str] | None = None) -> None:
+def _main(argv: list[str] | None = None) -> Path:
+    """The benchmark; returns the JSON path (its .txt sibling gets the printed report)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--batch-sizes", type=int, nargs="+", default=None,
                     help="batch sizes B (default 1 16 50 256 1024; with --quick 1 16 50)")
@@ -487,8 +484,8 @@ def _main(argv: list[str] | None = None) -> None:
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2))
-    _OUT[0] = args.out
     print(f"wrote {args.out} and {args.out.with_suffix('.txt')}")
+    return args.out
 
 
 if __name__ == "__main__":
