@@ -43,11 +43,29 @@ def _raise(signum: int, frame: object) -> None:
     raise last
 
 
+def stopped_by(e: BaseException) -> Stopped | None:
+    """The `Stopped` behind `e`: `e` itself, one in its chain, or else the signal this process received.
+
+    The signal's exception is raised wherever the main thread is, library code included; a library whose
+    clean-up then fails (OmegaConf's flag context, seen in tests) raises a new error in its place, chained to
+    the `Stopped` or not. A signal received is still the reason the trial ended.
+    """
+    seen: set[int] = set()
+    while e is not None and id(e) not in seen:
+        if isinstance(e, Stopped):
+            return e
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return last
+
+
 def install() -> dict[int, object] | None:
     """Make SIGTERM/SIGINT raise `Stopped` from now on; returns the previous handlers (None off the main thread,
     where Python cannot set handlers: the process's main thread then keeps its own)."""
+    global last
     if threading.current_thread() is not threading.main_thread():
         return None
+    last = None  # a signal counts from here (`stopped_by`)
     previous = {s: signal.getsignal(s) for s in SIGNALS}
     for s in SIGNALS:
         signal.signal(s, _raise)

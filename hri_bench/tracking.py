@@ -36,7 +36,7 @@ import mlflow  # noqa: E402
 from mlflow.entities import Metric, Param, Run, RunTag  # noqa: E402
 from mlflow.tracking import MlflowClient  # noqa: E402
 
-from hri_bench.signals import Stopped  # noqa: E402
+from hri_bench.signals import Stopped, stopped_by  # noqa: E402
 from hri_bench.validation import ConfigError, check_writable_dir  # noqa: E402
 
 if TYPE_CHECKING:
@@ -244,6 +244,10 @@ def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str],
         _close(client, run_id, "KILLED", {"error": f"{type(e).__name__}: {e}"[:5000], STOP_TAG: type(e).__name__})
         raise
     except BaseException as e:
+        stop = stopped_by(e)
+        if stop is not None:  # the signal's exception, replaced on its way out by a library's failed clean-up
+            _close(client, run_id, "KILLED", {"error": str(stop), STOP_TAG: stop.name})
+            raise stop from e
         _close(client, run_id, "FAILED", {"error": f"{type(e).__name__}: {e}"[:5000]})
         raise
     client.set_terminated(run_id, status="FINISHED")

@@ -12,11 +12,11 @@ import time
 from pathlib import Path
 
 import pytest
-from test_sweeps import FAST, cli, cli_background, parents, trials
+from helpers import cli, cli_background, parents, trials
+from test_sweeps import FAST
 
 from hri_bench.__main__ import cli as hri_bench_cli
 
-ROOT = Path(__file__).resolve().parents[1]
 # A cheap trial, so that a value the checks let through would at least fail fast.
 CHEAP = ["learner=constant_velocity", "n_test_episodes=1", "scenario.episode_steps=2", "tracking.plot_episodes=0"]
 
@@ -228,6 +228,24 @@ def test_a_sweep_on_an_unreachable_store_stops_at_once_in_one_line(tmp_path):
 
 
 # --- signals: SIGTERM (a scheduler) and SIGINT end the trial's run KILLED, with the reason ----------------------
+
+def test_a_signal_whose_exception_a_library_clean_up_replaces_still_ends_the_run_killed(tmp_path):
+    """SIGTERM inside library code whose `finally` then fails (OmegaConf's flag context did, in a test run):
+    the trial is still stopped by the signal, its run KILLED with the reason, not FAILED with the new error."""
+    from hri_bench import tracking
+    from hri_bench.signals import Stopped, stop_on_signals
+
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    with pytest.raises(Stopped, match="SIGTERM"):
+        with stop_on_signals(), tracking.trial_run(uri, "signals", "trial", {"trial_hash": "h"}):
+            try:
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(5)  # the handler raises here
+            finally:
+                raise AttributeError("'NoneType' object has no attribute '_invalidate_flags_cache'")
+    [(run, status, _, _)] = trials(tmp_path / "mlflow.db")
+    assert status == "KILLED" and _stop_reasons(tmp_path / "mlflow.db") == {run: "SIGTERM"}
+
 
 def _started(proc: subprocess.Popen, db: Path, cwd: Path, n: int = 1) -> None:
     """Wait until n trial runs are RUNNING."""

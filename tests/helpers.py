@@ -1,0 +1,80 @@
+"""Helpers the test files share: the composed config, the command line in a subprocess, and what a store holds."""
+
+from __future__ import annotations
+
+import functools
+import os
+import shutil
+import sqlite3
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def composed(*overrides: str, hydra: bool = False):
+    """conf/config.yaml with Hydra `overrides`, resolved to a plain dict (with `hydra`: the DictConfig, Hydra's
+    own config included)."""
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("config", overrides=list(overrides), return_hydra_config=hydra)
+        return cfg if hydra else OmegaConf.to_container(cfg, resolve=True)
+
+
+@functools.cache
+def empty_store() -> Path:
+    """An MLflow sqlite store with its tables created and no runs, made once per test process: MLflow spends
+    ~9 CPU-s creating a store's tables, so a test running the command line starts from a copy (`cli`)."""
+    import mlflow
+
+    db = Path(tempfile.mkdtemp(prefix="hri_bench_empty_store_")) / "mlflow.db"
+    mlflow.MlflowClient(f"sqlite:///{db}").search_experiments()
+    return db
+
+
+def _prepared(args: tuple[str, ...], cwd: Path, fresh_store: bool) -> dict[str, str]:
+    """The subprocess environment; puts a copy of the empty store where the default `tracking.uri` points
+    (cwd/mlflow.db) unless the test wants MLflow to create it or names another store."""
+    if not fresh_store and not (cwd / "mlflow.db").exists() and not any(a.startswith("tracking.uri=") for a in args):
+        shutil.copy(empty_store(), cwd / "mlflow.db")
+    env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true"}
+    env.pop("MLFLOW_TRACKING_URI", None)
+    return env
+
+
+def cli(*args: str, cwd: Path, timeout: float = 600, fresh_store: bool = False) -> subprocess.CompletedProcess:
+    """`python -m hri_bench ARGS` in `cwd` (its store: cwd/mlflow.db), to the end."""
+    env = _prepared(args, cwd, fresh_store)
+    return subprocess.run([sys.executable, "-m", "hri_bench", *args], cwd=cwd, env=env, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def cli_background(*args: str, cwd: Path) -> subprocess.Popen:
+    """The same, started in its own process group (so that the launcher and its workers can be killed);
+    its output goes to cwd/background.log."""
+    env = _prepared(args, cwd, fresh_store=False)
+    with open(cwd / "background.log", "w") as log:
+        return subprocess.Popen([sys.executable, "-m", "hri_bench", *args], cwd=cwd, env=env,
+                                start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
+
+
+def trials(db: Path) -> list[tuple[str, str, str, str | None]]:
+    """(run id, status, trial hash, parent run id) of every trial run in the store."""
+    if not db.exists():
+        return []
+    with sqlite3.connect(db) as c:
+        return c.execute(
+            "SELECT r.run_uuid, r.status, h.value, p.value FROM runs r JOIN tags h ON h.run_uuid = r.run_uuid "
+            "AND h.key = 'trial_hash' LEFT JOIN tags p ON p.run_uuid = r.run_uuid AND p.key = 'mlflow.parentRunId'"
+        ).fetchall()
+
+
+def parents(db: Path) -> list[tuple[str, str]]:
+    """(run id, status) of every sweep's parent run, oldest first."""
+    with sqlite3.connect(db) as c:
+        return c.execute("SELECT r.run_uuid, r.status FROM runs r JOIN tags t ON t.run_uuid = r.run_uuid "
+                         "AND t.key = 'hri_bench.kind' ORDER BY r.start_time").fetchall()
