@@ -10,7 +10,7 @@ SCALE     ?= smoke
 # Extra Hydra overrides for every sweep, e.g. OVERRIDES="hydra.launcher.n_jobs=8" or "learner=oracle".
 OVERRIDES ?=
 
-.PHONY: install demo figures test test-cluster bench lint ui clean
+.PHONY: install demo figures test test-compiled test-cluster bench lint ui clean
 
 install: $(STAMP)
 
@@ -32,7 +32,12 @@ figures: install
 	$(BIN)/python -m analysis --scale $(SCALE) -- $(OVERRIDES)
 
 test: install
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile --durations=25   # two workers, one test file each at a time; the 25 slowest tests listed
+	$(BIN)/python -m pytest -q -n 2 --dist worksteal --durations=25   # two workers sharing the tests; the 25 slowest listed
+
+# The compiled planner kernels against the eager ones (tests marked `compiled`): from a clean kernel cache each
+# of ~11 kernels compiles once (~1-2 CPU-min each), which does not fit in `make test`'s 10 minutes. CI runs both.
+test-compiled: install
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m compiled --durations=10
 
 # Sweeps on a real Slurm cluster: a single-node one on this machine (root; Debian's slurm-wlm, munge, slurmdbd
 # and MariaDB, installed if missing), then tests/test_cluster.py, then down again (KEEP_CLUSTER=1 keeps it up).

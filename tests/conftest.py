@@ -15,7 +15,8 @@ from hri_bench.world.scenario import Scenario
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 # The suite runs the planner eager (conf/planner/nested.yaml reads this; subprocesses inherit it): compiling
-# its kernels from a clean cache takes minutes. tests/test_compiled_*.py test the compiled path itself.
+# its kernels from a clean cache takes minutes. tests/test_compiled_*.py test the compiled path itself: two cheap
+# tests of the kernel cache in `make test`, the kernels against the eager ones (marked `compiled`) in `make test-compiled`.
 os.environ["HRI_BENCH_COMPILE"] = "false"
 # Sweeps in tests resume from their own stores only, never from the study's committed export (results/).
 os.environ["HRI_BENCH_RESULTS"] = str(Path(__file__).resolve().parent / "no-export")

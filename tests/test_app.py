@@ -2,34 +2,18 @@
 
 from __future__ import annotations
 
-import os
 import sqlite3
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-from hydra import compose, initialize_config_dir
+from helpers import cli, composed
 
 from hri_bench.registry import HUMANS, LEARNERS
 from hri_bench.trial import run_trial
 
-ROOT = Path(__file__).resolve().parents[1]
-TINY = ["n_test_episodes=2", "scenario.episode_steps=3", "tracking.plot_episodes=2", "planner.starts=[warm]"]
-
-
-def cli(*args: str, cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
-    env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true"}
-    env.pop("MLFLOW_TRACKING_URI", None)
-    return subprocess.run([sys.executable, "-m", "hri_bench", *args], cwd=cwd, env=env, capture_output=True,
-                          text=True, timeout=timeout)
-
-
-def composed(*overrides: str) -> dict:
-    from omegaconf import OmegaConf
-
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        return OmegaConf.to_container(compose("config", overrides=list(overrides)), resolve=True)
+# Tiny trials: two test episodes of 3 steps, a capped single-start planner (these test the app, not planning).
+TINY = ["n_test_episodes=2", "scenario.episode_steps=3", "tracking.plot_episodes=2", "planner.starts=[warm]",
+        "planner.outer_max_iter=5"]
 
 
 def test_help_lists_the_config_groups(tmp_path):
@@ -69,7 +53,7 @@ def _runs(db: Path) -> list[tuple[str, str, str | None]]:
 
 
 def test_one_trial_logs_config_metrics_and_plot_to_a_local_sqlite_store(tmp_path):
-    res = cli("learner=constant_velocity", *TINY, cwd=tmp_path)
+    res = cli("learner=constant_velocity", *TINY, cwd=tmp_path, fresh_store=True)  # MLflow creates the store
     assert res.returncode == 0, res.stderr
     assert "test_reward" in res.stdout
     db = tmp_path / "mlflow.db"
@@ -88,7 +72,7 @@ def test_one_trial_logs_config_metrics_and_plot_to_a_local_sqlite_store(tmp_path
 
 
 def test_sweep_runs_trials_in_parallel_as_children_of_one_parent_run(tmp_path):
-    res = cli("-m", "learner=oracle,constant_velocity", "seed=0,1", *TINY, cwd=tmp_path, timeout=900)
+    res = cli("-m", "human=default,myopic", "seed=0,1", "learner=constant_velocity", *TINY, cwd=tmp_path, timeout=900)
     assert res.returncode == 0, res.stderr[-2000:]
     assert "Joblib.Parallel(n_jobs=-1" in res.stderr + res.stdout
     runs = _runs(tmp_path / "mlflow.db")

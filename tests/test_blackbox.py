@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 import torch
-from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
+from helpers import composed
 
 from hri_bench.blackbox import Encoding, NetworkHumanModel, Predictor, Standardizer, TrainingConfig, split_budget, train
 from hri_bench.data.collect import episodes_to_dataset
@@ -20,16 +17,12 @@ from hri_bench.trial import build_setup, run_trial
 from hri_bench.world.dynamics import DTYPE
 from hri_bench.world.scenario import Situation
 
-ROOT = Path(__file__).resolve().parents[1]
 T, K = 5, 5
-# A tiny trial: 60 isolation steps, short collection episodes, 5 epochs, one test episode of 5 steps.
+# A tiny trial: 60 isolation steps, short collection episodes, 5 epochs, one test episode of 5 steps, a planner
+# capped at 5 L-BFGS and 10 Newton iterations (these test the learners and their data, not planning).
 TINY = ["data.isolation.n_samples=60", "data.episode_steps=15", "learner.training.pretrain_epochs=5",
-        "learner.training.epochs=5", "n_test_episodes=1", "scenario.episode_steps=5", "planner.starts=[warm]"]
-
-
-def composed(*overrides: str) -> dict:
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        return OmegaConf.to_container(compose("config", overrides=list(overrides)), resolve=True)
+        "learner.training.epochs=5", "n_test_episodes=1", "scenario.episode_steps=5", "planner.starts=[warm]",
+        "planner.outer_max_iter=5", "planner.inner_max_iter=10"]
 
 
 class WavingRobot(ConstantVelocityRobot):

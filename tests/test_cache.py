@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from test_app import composed
+from helpers import composed
 
 from hri_bench.cache import DONE, ArtifactCache, CacheError
 from hri_bench.integrity import check_manifest, file_lock

@@ -3,12 +3,15 @@ equals the eager one, and the implicit gradient through the compiled best respon
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 from hri_bench.planning import kernels
 from hri_bench.planning.derivatives import SMALL_BATCH, RewardKernels
 from hri_bench.planning.human_model import PlanContext
 from hri_bench.world.dynamics import DTYPE
+
+pytestmark = pytest.mark.compiled  # `make test-compiled`: compiles the planner's kernels
 
 T = 5
 

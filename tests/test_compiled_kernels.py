@@ -2,13 +2,15 @@
 
 The compiled-path tests share one kernel cache per test session (tests/conftest.py `kernel_cache`), so each
 kernel compiles once even across xdist workers; they are split over three files (this one, the Hessian and
-the planner's) so that two workers compile at once.
+the planner's) so that two workers compile at once. The cache tests here compile one small kernel and run in
+`make test`; the kernel-equality tests (marked `compiled`) compile them all and run in `make test-compiled`.
 """
 
 from __future__ import annotations
 
 import logging
 
+import pytest
 import torch
 
 from hri_bench.planning import kernels
@@ -18,6 +20,7 @@ from hri_bench.world.dynamics import DTYPE
 T = 5
 
 
+@pytest.mark.compiled
 def test_compiled_human_kernels_equal_the_eager_ones(scenario, human, kernel_cache, kernel_inputs, B=3):
     """value, vgh (rows replicated), grads, mixed_vjp and the rollout of the human's reward: compiled = eager to 1e-10."""
     k = RewardKernels(human.reward, T)
@@ -52,16 +55,21 @@ def test_a_kernel_is_compiled_once_then_loaded_from_the_cache(human, kernel_cach
     assert not [r for r in caplog.records if "compiled kernel" in r.getMessage()]
 
 
-def test_a_corrupt_cached_kernel_is_moved_aside_and_rebuilt(human, kernel_inputs, tmp_path, caplog):
-    """A truncated library is not loaded: it is moved aside with a warning naming it and compiled again."""
-    sit, u_R, _ = kernel_inputs(4, seed=0)
+def test_a_corrupt_cached_kernel_is_moved_aside_and_rebuilt(tmp_path, caplog):
+    """A truncated library is not loaded: it is moved aside with a warning naming it and compiled again.
+    (A two-op kernel: what is tested is the cache, and the reward's kernels take a minute each to compile.)"""
+    x = torch.randn(4, 3, dtype=DTYPE, generator=torch.Generator().manual_seed(0))
+
+    def square_sum(x: torch.Tensor) -> torch.Tensor:
+        return (x * x).sum(-1)
+
     with kernels.compiled(True, tmp_path):
-        expected = RewardKernels(human.reward, T).others(sit.x_R, u_R)
-        (lib,) = tmp_path.glob("rollout_positions-*.pt2")
+        expected = kernels.Kernel("square_sum", square_sum, "test")(x)
+        (lib,) = tmp_path.glob("square_sum-*.pt2")
         lib.write_bytes(lib.read_bytes()[:1000])
         kernels._LOADED.clear()
         with caplog.at_level(logging.WARNING, logger="hri_bench.planning.kernels"):
-            again = RewardKernels(human.reward, T).others(sit.x_R, u_R)
+            again = kernels.Kernel("square_sum", square_sum, "test")(x)
     torch.testing.assert_close(again, expected, rtol=0, atol=0)
     assert any(lib.name in r.getMessage() and "moved to" in r.getMessage() for r in caplog.records)
-    assert list(tmp_path.glob("rollout_positions-*.pt2.corrupt-*"))
+    assert list(tmp_path.glob("square_sum-*.pt2.corrupt-*"))

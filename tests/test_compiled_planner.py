@@ -3,6 +3,7 @@ response (the robot's reward kernels) and through a black-box network (its forwa
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 from hri_bench.blackbox.encoding import Encoding
@@ -10,6 +11,8 @@ from hri_bench.blackbox.model import NetworkHumanModel
 from hri_bench.blackbox.network import Predictor
 from hri_bench.planning import kernels
 from hri_bench.planning.human_model import PlanContext
+
+pytestmark = pytest.mark.compiled  # `make test-compiled`: compiles the planner's kernels
 
 T = 5
 

@@ -9,10 +9,9 @@ from functools import cache
 import numpy as np
 import pytest
 import torch
-from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
+from helpers import composed
 
-from analysis.mods import ROOT, ReplayRobot, merge_left_controls, robot_cost_map
+from analysis.mods import ReplayRobot, merge_left_controls, robot_cost_map
 from hri_bench.evaluation import Episodes, run_episodes
 from hri_bench.humans.closed_loop import PlanModel, RolloutModel
 from hri_bench.learners.base import TrialSetup
@@ -31,15 +30,10 @@ TINY = ["n_test_episodes=1", "scenario.episode_steps=2", "planner.starts=[warm]"
         "cache_dir=null"]  # end to end in a few seconds: one short episode, a capped planner
 
 
-def config(*overrides: str) -> dict:
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        return OmegaConf.to_container(compose("config", overrides=list(overrides)), resolve=True)
-
-
 @cache
 def setup(human: str, *overrides: str) -> TrialSetup:
     """Scenario, planner and ground-truth human of `human=<name>` (built once per test session)."""
-    return build_setup(config(f"human={human}", *overrides))
+    return build_setup(composed(f"human={human}", *overrides))
 
 
 def situation(robot_x: float, lead: float, robot_v: float, human_x: float, human_v: float,
@@ -291,41 +285,39 @@ def test_cost_contours_are_where_each_human_says():
 # --------------------------------------------------------------------------- end to end and errors
 
 
-@pytest.mark.parametrize("name", MODIFIED)
-def test_oracle_runs_end_to_end_against_each_human(name):
-    res = run_trial(config("learner=oracle", f"human={name}", *TINY))
-    assert math.isfinite(res.summary["test_reward"])
-    assert res.summary["human_unconverged_rate"] == 0.0  # the ground-truth human's own solves, counted
-
-
-EXACT = ["n_test_episodes=3", "scenario.episode_steps=6", "planner.outer_max_iter=10", "planner.extra_start_max_iter=2",
-         "cache_dir=null"]  # the slow test below runs whole episodes
+EXACT = ["n_test_episodes=3", "scenario.episode_steps=4", "planner.outer_max_iter=5", "planner.extra_start_max_iter=2",
+         "cache_dir=null"]  # line searches and both starts at every step, capped; the slow test below runs whole episodes
 
 
 @pytest.mark.parametrize("name", ["default", *MODIFIED])
 def test_the_oracle_predicts_exactly_what_each_human_does(name):
     """The oracle's model is the human's own, with the human's own warm starts (planning/human_model.py): its
     predicted first human control equals the executed one at every step of 3 test episodes (multi-start planner)."""
-    res = run_trial(config("learner=oracle", f"human={name}", *EXACT))
+    res = run_trial(composed("learner=oracle", f"human={name}", *EXACT))
     assert res.summary["prediction_error"] <= 1e-6
+    assert res.summary["human_unconverged_rate"] == 0.0  # the ground-truth human's own solves, counted
+    assert res.summary["collisions"] == 0 and res.summary["offroad"] == 0
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["default", *MODIFIED])
 def test_the_oracle_is_exact_over_whole_test_episodes(name):
-    res = run_trial(config("learner=oracle", f"human={name}", "n_test_episodes=3", "cache_dir=null"))
+    res = run_trial(composed("learner=oracle", f"human={name}", "n_test_episodes=3", "cache_dir=null"))
     assert res.summary["prediction_error"] <= 1e-6
 
 
-# tom and mb_i learn from a little data of the modified human itself (mb_i's idealized half from its oracle)
+# tom and mb_i learn from a little data of the modified human itself (mb_i's idealized half from its oracle).
+# tom against every human (IRL fits the default features to each one's data); mb_i against lane_prediction,
+# whose true model (for the idealized half) is a plan model, not a best response: the oracle test above plans
+# through every human's true model (best response, plan or rollout) already, and the network learns from any
+# human's data alike.
 LEARN = ["n_samples=12", "data.isolation.n_samples=30", "data.episode_steps=6"]
 MB = ["learner.schedule.iterations=2", "learner.training.pretrain_epochs=2", "learner.training.epochs=2"]
 
 
-@pytest.mark.parametrize("name", MODIFIED)
-@pytest.mark.parametrize("learner", ["tom", "mb_i"])
+@pytest.mark.parametrize("name, learner", [*((name, "tom") for name in MODIFIED), ("lane_prediction", "mb_i")])
 def test_learners_run_end_to_end_against_each_human(name, learner):
-    res = run_trial(config(f"learner={learner}", f"human={name}", *LEARN, *(MB if learner == "mb_i" else []), *TINY))
+    res = run_trial(composed(f"learner={learner}", f"human={name}", *LEARN, *(MB if learner == "mb_i" else []), *TINY))
     assert math.isfinite(res.summary["test_reward"])
     if learner == "tom":  # learned weights are logged; the default human's feature names
         assert any(k.startswith("learned.") for k in res.summary)
@@ -347,5 +339,5 @@ def test_learners_run_end_to_end_against_each_human(name, learner):
 ])
 def test_bad_values_give_a_one_line_error_naming_them(override, message):
     with pytest.raises(ValueError) as err:
-        build_setup(config(*override.split()))
+        build_setup(composed(*override.split()))
     assert message in str(err.value) and "\n" not in str(err.value)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import torch
 from conftest import load_conf
-from test_app import composed
+from helpers import composed
 
 from hri_bench.data.collect import Collector
 from hri_bench.data.dataset import Dataset

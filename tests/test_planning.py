@@ -216,7 +216,8 @@ def test_ascent_direction_for_definite_and_indefinite_hessians():
 
 @pytest.fixture(scope="module")
 def warm_planner(make_planner):
-    return make_planner(starts=("warm",))
+    """A single-start planner capped at 10 L-BFGS iterations: what these tests check holds at any iteration."""
+    return make_planner(starts=("warm",), outer_max_iter=10)
 
 
 @pytest.fixture(scope="module")
@@ -247,11 +248,12 @@ def test_plan_result_shapes_and_prediction(scenario, human, batch_plan):
 
 
 def test_batch_plans_equal_one_at_a_time_plans(human, warm_planner, batch_plan):
-    """Batch members do not interact: planning each situation alone gives the same plans."""
+    """Batch members do not interact: planning each situation alone gives the same plans (the same 10
+    L-BFGS iterations, alone or in the batch)."""
     sit, res = batch_plan
     for i in range(sit.batch):
         alone = warm_planner.plan(sit.index(slice(i, i + 1)), human.true_model())
-        # Same optimum to well within the outer tolerance (gtol 1e-4): rounding of the batched matrix
+        # Same iterate to well within the outer tolerance (gtol 1e-4): rounding of the batched matrix
         # products depends on the batch shape, so the L-BFGS paths differ in the last bits.
         torch.testing.assert_close(alone.u_R[0], res.u_R[i], rtol=0, atol=1e-5)
         torch.testing.assert_close(alone.value[0], res.value[i], rtol=0, atol=1e-8)
@@ -259,7 +261,7 @@ def test_batch_plans_equal_one_at_a_time_plans(human, warm_planner, batch_plan):
 
 def test_planning_is_deterministic(scenario, human, make_planner):
     """Same seed, same inputs: bitwise identical plans, values and chosen starts (multi-start included)."""
-    planner = make_planner(starts=("warm", "left"), outer_max_iter=10)  # 10 iterations show it as well as 50
+    planner = make_planner(starts=("warm", "left"), outer_max_iter=5)  # 5 iterations show it as well as 50
     results = [planner.plan(scenario.sample_starts(2, torch.Generator().manual_seed(0)), human.true_model())
                for _ in range(2)]
     a, b = results

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 import torch
-from test_app import composed
+from helpers import composed
 
 from hri_bench.learners.ppo import PPOSettings
 from hri_bench.trial import build_setup, run_trial
@@ -121,7 +121,7 @@ def test_the_cache_key_ignores_what_does_not_change_the_model(tmp_path):
 def test_the_command_line_trains_once_and_a_repeated_trial_comes_from_the_cache(tmp_path):
     import sqlite3
 
-    from test_app import cli
+    from helpers import cli
 
     args = ("learner=ppo", "n_samples=4096", "n_test_episodes=4", f"tracking.uri=sqlite:///{tmp_path}/p.db",
             f"cache_dir={tmp_path}/cache")

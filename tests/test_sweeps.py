@@ -7,18 +7,15 @@ import os
 import re
 import signal
 import sqlite3
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
-from hydra import compose, initialize_config_dir
+from helpers import ROOT, cli, cli_background, composed, parents, trials
 from omegaconf import OmegaConf
 
 from hri_bench.resume import trial_hash
 
-ROOT = Path(__file__).resolve().parents[1]
 SWEEPS = sorted(p.stem for p in (ROOT / "sweeps" / "sweep").glob("*.yaml"))
 # Trials of a few milliseconds of work each: the cost is process start-up, not planning.
 FAST = ["learner=constant_velocity", "n_samples=0", "n_test_episodes=1", "scenario.episode_steps=5",
@@ -30,12 +27,6 @@ def _sweeps_on_search_path(monkeypatch):
     monkeypatch.setenv("HRI_BENCH_SWEEPS", str(ROOT / "sweeps"))  # what python -m hri_bench sets
 
 
-def composed(*overrides: str, hydra: bool = False) -> dict:
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("config", overrides=list(overrides), return_hydra_config=hydra)
-        return OmegaConf.to_container(cfg, resolve=True) if not hydra else cfg
-
-
 @functools.cache
 def swept(name: str, scale: str, *overrides: str) -> tuple[dict[str, str], dict]:
     """A sweep file's sweeper params at a scale, resolved (what Hydra's BasicSweeper expands), and its config."""
@@ -43,37 +34,6 @@ def swept(name: str, scale: str, *overrides: str) -> tuple[dict[str, str], dict]
     params = OmegaConf.to_container(cfg.hydra.sweeper.params, resolve=True)
     body = OmegaConf.to_container(OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"]), resolve=True)
     return {k: str(v) for k, v in params.items()}, body
-
-
-def cli(*args: str, cwd: Path, timeout: float = 600) -> subprocess.CompletedProcess:
-    """`python -m hri_bench ARGS` in `cwd` (its store: cwd/mlflow.db), to the end."""
-    return subprocess.run([sys.executable, "-m", "hri_bench", *args], cwd=cwd, env=_env(), capture_output=True,
-                          text=True, timeout=timeout)
-
-
-def cli_background(*args: str, cwd: Path) -> subprocess.Popen:
-    """The same, started in its own process group (so that the launcher and its workers can be killed);
-    its output goes to cwd/background.log."""
-    with open(cwd / "background.log", "w") as log:
-        return subprocess.Popen([sys.executable, "-m", "hri_bench", *args], cwd=cwd, env=_env(),
-                                start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
-
-
-def _env() -> dict[str, str]:
-    env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true"}
-    env.pop("MLFLOW_TRACKING_URI", None)
-    return env
-
-
-def trials(db: Path) -> list[tuple[str, str, str, str | None]]:
-    """(run id, status, trial hash, parent run id) of every trial run in the store."""
-    if not db.exists():
-        return []
-    with sqlite3.connect(db) as c:
-        return c.execute(
-            "SELECT r.run_uuid, r.status, h.value, p.value FROM runs r JOIN tags h ON h.run_uuid = r.run_uuid "
-            "AND h.key = 'trial_hash' LEFT JOIN tags p ON p.run_uuid = r.run_uuid AND p.key = 'mlflow.parentRunId'"
-        ).fetchall()
 
 
 def trials_so_far(db: Path) -> list[tuple[str, str, str, str | None]]:
@@ -89,12 +49,6 @@ def members(db: Path, parent: str) -> dict[str, str]:
     with sqlite3.connect(db) as c:
         rows = c.execute("SELECT key, value FROM tags WHERE run_uuid = ? AND key LIKE 'trial.%'", (parent,))
         return {k[len("trial."):]: v for k, v in rows}
-
-
-def parents(db: Path) -> list[tuple[str, str]]:
-    with sqlite3.connect(db) as c:
-        return c.execute("SELECT r.run_uuid, r.status FROM runs r JOIN tags t ON t.run_uuid = r.run_uuid "
-                         "AND t.key = 'hri_bench.kind' ORDER BY r.start_time").fetchall()
 
 
 # --- composition --------------------------------------------------------------------------------------------
