@@ -32,7 +32,7 @@ figures: install
 	$(BIN)/python -m analysis --scale $(SCALE) -- $(OVERRIDES)
 
 test: install
-	$(BIN)/python -m pytest -q -n 2 --dist worksteal --durations=25   # two workers sharing the tests; the 25 slowest listed
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile --durations=25   # two workers, one test file each at a time; the 25 slowest listed
 
 # The compiled planner kernels against the eager ones (tests marked `compiled`): from a clean kernel cache each
 # of ~11 kernels compiles once (~1-2 CPU-min each), which does not fit in `make test`'s 10 minutes. CI runs both.
