@@ -73,6 +73,14 @@ def trials(db: Path) -> list[tuple[str, str, str, str | None]]:
         ).fetchall()
 
 
+def trials_so_far(db: Path) -> list[tuple[str, str, str, str | None]]:
+    """trials(), while the sweep may still be creating the database's tables."""
+    try:
+        return trials(db)
+    except sqlite3.OperationalError:
+        return []
+
+
 def parents(db: Path) -> list[tuple[str, str]]:
     """(run id, status) of every sweep's parent run, oldest first."""
     with sqlite3.connect(db) as c:

@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import cli, cli_background, parents, trials
+from helpers import cli, cli_background, parents, trials, trials_so_far
 from test_sweeps import FAST
 
 from hri_bench.__main__ import cli as hri_bench_cli
@@ -250,16 +250,9 @@ def test_a_signal_whose_exception_a_library_clean_up_replaces_still_ends_the_run
 def _started(proc: subprocess.Popen, db: Path, cwd: Path, n: int = 1) -> None:
     """Wait until n trial runs are RUNNING."""
     deadline = time.monotonic() + 300
-    while sum(s == "RUNNING" for _, s, _, _ in _trials_so_far(db)) < n:
+    while sum(s == "RUNNING" for _, s, _, _ in trials_so_far(db)) < n:
         assert proc.poll() is None and time.monotonic() < deadline, (cwd / "background.log").read_text()[-3000:]
         time.sleep(0.2)
-
-
-def _trials_so_far(db: Path) -> list:
-    try:
-        return trials(db)
-    except sqlite3.OperationalError:
-        return []
 
 
 def _stop_reasons(db: Path) -> dict[str, str]:

@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import ROOT, cli, cli_background, composed, parents, trials
+from helpers import ROOT, cli, cli_background, composed, parents, trials, trials_so_far
 from omegaconf import OmegaConf
 
 from hri_bench.resume import trial_hash
@@ -34,14 +34,6 @@ def swept(name: str, scale: str, *overrides: str) -> tuple[dict[str, str], dict]
     params = OmegaConf.to_container(cfg.hydra.sweeper.params, resolve=True)
     body = OmegaConf.to_container(OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"]), resolve=True)
     return {k: str(v) for k, v in params.items()}, body
-
-
-def trials_so_far(db: Path) -> list[tuple[str, str, str, str | None]]:
-    """trials(), while the sweep may still be creating the database's tables."""
-    try:
-        return trials(db)
-    except sqlite3.OperationalError:
-        return []
 
 
 def members(db: Path, parent: str) -> dict[str, str]:
