@@ -59,6 +59,25 @@ def stopped_by(e: BaseException) -> Stopped | None:
     return last
 
 
+def hold() -> set[int] | None:
+    """Hold SIGTERM/SIGINT back (the OS keeps them pending) until `release`; returns the mask to put back.
+
+    For steps a stopped trial could not undo: a signal while MLflow creates a trial's run would leave the run
+    open on the server with no one holding its id to close it (seen once on Slurm: a run closed as "job ended"
+    by the launcher instead of KILLED by its own trial). Call `release` inside the `try` that handles `Stopped`:
+    a held signal is raised there, as soon as it is released.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+
+
+def release(mask: set[int] | None) -> None:
+    """Undo `hold` (idempotent): a signal that arrived meanwhile is raised now."""
+    if mask is not None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+
+
 def install() -> dict[int, object] | None:
     """Make SIGTERM/SIGINT raise `Stopped` from now on; returns the previous handlers (None off the main thread,
     where Python cannot set handlers: the process's main thread then keeps its own)."""

@@ -36,7 +36,7 @@ import mlflow  # noqa: E402
 from mlflow.entities import Metric, Param, Run, RunTag  # noqa: E402
 from mlflow.tracking import MlflowClient  # noqa: E402
 
-from hri_bench.signals import Stopped, stopped_by  # noqa: E402
+from hri_bench.signals import Stopped, hold, release, stopped_by  # noqa: E402
 from hri_bench.validation import ConfigError, check_writable_dir  # noqa: E402
 
 if TYPE_CHECKING:
@@ -232,11 +232,16 @@ def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str],
     all_tags = dict(tags)
     if parent:
         all_tags["mlflow.parentRunId"] = parent
-    run = client.create_run(exp_id, run_name=name, tags=all_tags)
-    run_id = run.info.run_id
-    logger = TrialLogger(client, run_id)
+    held = hold()  # a signal while the run is created would leave it open for good: raised just below instead
     try:
-        yield logger
+        run = client.create_run(exp_id, run_name=name, tags=all_tags)
+    except BaseException:
+        release(held)
+        raise
+    run_id = run.info.run_id
+    try:
+        release(held)
+        yield TrialLogger(client, run_id)
     except Stopped as e:
         _close(client, run_id, "KILLED", {"error": str(e), STOP_TAG: e.name})
         raise
@@ -250,7 +255,11 @@ def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str],
             raise stop from e
         _close(client, run_id, "FAILED", {"error": f"{type(e).__name__}: {e}"[:5000]})
         raise
-    client.set_terminated(run_id, status="FINISHED")
+    held = hold()  # the trial is done: a signal now is raised once its run says FINISHED
+    try:
+        client.set_terminated(run_id, status="FINISHED")
+    finally:
+        release(held)
 
 
 def _close(client: MlflowClient, run_id: str, status: str, tags: Mapping[str, str]) -> None:

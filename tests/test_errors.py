@@ -247,6 +247,30 @@ def test_a_signal_whose_exception_a_library_clean_up_replaces_still_ends_the_run
     assert status == "KILLED" and _stop_reasons(tmp_path / "mlflow.db") == {run: "SIGTERM"}
 
 
+def test_a_signal_while_the_trials_run_is_being_created_still_ends_that_run_killed(tmp_path, monkeypatch):
+    """SIGTERM just after MLflow created the run, before its id is back in the trial (a Slurm sweep cancelled
+    as its tasks start): the trial still closes that run KILLED, instead of leaving it RUNNING for good."""
+    from mlflow.tracking import MlflowClient
+
+    from hri_bench import tracking
+    from hri_bench.signals import Stopped, stop_on_signals
+
+    create = MlflowClient.create_run
+
+    def create_then_signal(self, *args, **kwargs):
+        run = create(self, *args, **kwargs)
+        os.kill(os.getpid(), signal.SIGTERM)  # the run is on the server; the trial does not have it yet
+        return run
+
+    monkeypatch.setattr(MlflowClient, "create_run", create_then_signal)
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    with pytest.raises(Stopped, match="SIGTERM"):
+        with stop_on_signals(), tracking.trial_run(uri, "signals", "trial", {"trial_hash": "h"}):
+            time.sleep(5)  # not reached: the held signal is raised as the trial starts
+    [(run, status, _, _)] = trials(tmp_path / "mlflow.db")
+    assert status == "KILLED" and _stop_reasons(tmp_path / "mlflow.db") == {run: "SIGTERM"}
+
+
 def _started(proc: subprocess.Popen, db: Path, cwd: Path, n: int = 1) -> None:
     """Wait until n trial runs are RUNNING."""
     deadline = time.monotonic() + 300
