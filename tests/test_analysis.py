@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 from omegaconf import OmegaConf
 
-from analysis import figures, panels, runner
+from analysis import figures, panels, runner, style
 from analysis.__main__ import main as analysis_main
 from analysis.runs import SweepRuns, tidy
 from analysis.stats import summarize
@@ -109,10 +109,21 @@ def test_tidy_turns_mlflow_columns_into_a_row_per_trial():
     ("aggressive", synthetic_trials(("tom", "mb_i"), humans=("aggressive",))),
     ("transfer", synthetic_trials(("tom", "mb_i"), humans=("default", "myopic", "aggressive"), sizes=(2000,))),
 ])
-def test_each_figure_is_written_as_png_and_pdf(tmp_path, name, frame):
+def test_each_figure_plots_every_groups_mean_reward_and_is_written_as_png_and_pdf(tmp_path, monkeypatch, name, frame):
+    drawn = []
+    save = style.save
+    monkeypatch.setattr(style, "save", lambda fig, out, stem: drawn.append(fig) or save(fig, out, stem))
     paths = figures.FIGURES[name].load().draw(frame, tmp_path, synthetic_episodes)
-    assert [p.name for p in paths] == [f"{name}.png", f"{name}.pdf"]
-    assert all(p.stat().st_size > 5000 for p in paths)
+    assert [p.name for p in paths] == [f"{name}.png", f"{name}.pdf"] and all(p.stat().st_size > 0 for p in paths)
+    [fig] = drawn
+    plotted = {round(float(y), 9) for ax in fig.axes for line in ax.get_lines() for y in line.get_ydata()}
+    shown = frame if name != "transfer" else frame[frame["n_samples"] == frame.groupby("learner")["n_samples"]
+                                                   .transform("max")]  # transfer: each learner's largest size
+    means = shown.groupby(["human", "learner", "n_samples"])["test_reward"].mean()  # 4 episodes per trial each
+    assert {round(m, 9) for m in means} <= plotted, f"{name}: a group's mean reward is not drawn"
+    if name in ("s0", "aggressive"):  # a trajectory panel per learner: the robot and the human, and a title
+        trajectory_panels = [ax for ax in fig.axes if ", n=" in ax.get_title() and len(ax.get_lines()) >= 2]
+        assert len(trajectory_panels) == frame["learner"].nunique()
 
 
 def test_a_figure_without_trials_is_an_error_naming_it(tmp_path):

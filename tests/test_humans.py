@@ -318,9 +318,13 @@ MB = ["learner.schedule.iterations=2", "learner.training.pretrain_epochs=2", "le
 @pytest.mark.parametrize("name, learner", [*((name, "tom") for name in MODIFIED), ("lane_prediction", "mb_i")])
 def test_learners_run_end_to_end_against_each_human(name, learner):
     res = run_trial(composed(f"learner={learner}", f"human={name}", *LEARN, *(MB if learner == "mb_i" else []), *TINY))
-    assert math.isfinite(res.summary["test_reward"])
-    if learner == "tom":  # learned weights are logged; the default human's feature names
-        assert any(k.startswith("learned.") for k in res.summary)
+    s = res.summary
+    assert math.isfinite(s["test_reward"]) and s["collisions"] == s["human_unconverged_rate"] == 0
+    if learner == "tom":  # IRL fitted the default human's features to this human's data: converged, uphill, moved
+        objective = res.curves["irl_objective"]
+        assert s["learned.irl.converged"] == 1 and all(b >= a - 1e-9 for a, b in zip(objective, objective[1:]))
+        weights = [k.removeprefix("learned.weight.") for k in s if k.startswith("learned.weight.")]
+        assert weights and any(s[f"learned.weight.{w}"] != s[f"learned.pretrain.weight.{w}"] for w in weights)
     else:
         assert res.curves["round_samples"] == [6.0, 6.0]
 
