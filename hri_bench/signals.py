@@ -15,6 +15,8 @@ from contextlib import contextmanager
 
 SIGNALS = (signal.SIGTERM, signal.SIGINT)
 last: Stopped | None = None  # the last signal this process was stopped by (read by the sweep's parent run)
+_holding = False  # inside hold()/release(): a signal waits
+_pending = False  # a signal arrived while holding
 
 
 class Stopped(BaseException):
@@ -36,10 +38,13 @@ class Stopped(BaseException):
 
 
 def _raise(signum: int, frame: object) -> None:
-    global last
+    global last, _pending
     for s in SIGNALS:  # once: the handlers that close runs must not be interrupted in turn
         signal.signal(s, signal.SIG_IGN)
     last = Stopped(signum)
+    if _holding:
+        _pending = True  # raised by `release`
+        return
     raise last
 
 
@@ -59,32 +64,35 @@ def stopped_by(e: BaseException) -> Stopped | None:
     return last
 
 
-def hold() -> set[int] | None:
-    """Hold SIGTERM/SIGINT back (the OS keeps them pending) until `release`; returns the mask to put back.
+def hold() -> None:
+    """Hold SIGTERM/SIGINT back until `release`, which raises the `Stopped` of one that arrived meanwhile.
 
     For steps a stopped trial could not undo: a signal while MLflow creates a trial's run would leave the run
     open on the server with no one holding its id to close it (seen once on Slurm: a run closed as "job ended"
-    by the launcher instead of KILLED by its own trial). Call `release` inside the `try` that handles `Stopped`:
-    a held signal is raised there, as soon as it is released.
+    by the launcher instead of KILLED by its own trial). Call `release` inside the `try` that handles `Stopped`.
+    Held in Python, not by the OS's signal mask: a process-directed signal goes to any thread that does not
+    block it, and torch, MLflow and tqdm start threads of their own.
     """
-    if threading.current_thread() is not threading.main_thread():
-        return None
-    return signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+    global _holding
+    _holding = True
 
 
-def release(mask: set[int] | None) -> None:
-    """Undo `hold` (idempotent): a signal that arrived meanwhile is raised now."""
-    if mask is not None:
-        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+def release() -> None:
+    """Undo `hold` (idempotent); raises the `Stopped` of a signal that arrived while holding."""
+    global _holding, _pending
+    _holding = False
+    if _pending:
+        _pending = False
+        raise last
 
 
 def install() -> dict[int, object] | None:
     """Make SIGTERM/SIGINT raise `Stopped` from now on; returns the previous handlers (None off the main thread,
     where Python cannot set handlers: the process's main thread then keeps its own)."""
-    global last
+    global last, _holding, _pending
     if threading.current_thread() is not threading.main_thread():
         return None
-    last = None  # a signal counts from here (`stopped_by`)
+    last, _holding, _pending = None, False, False  # a signal counts from here (`stopped_by`)
     previous = {s: signal.getsignal(s) for s in SIGNALS}
     for s in SIGNALS:
         signal.signal(s, _raise)

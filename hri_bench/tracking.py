@@ -232,15 +232,15 @@ def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str],
     all_tags = dict(tags)
     if parent:
         all_tags["mlflow.parentRunId"] = parent
-    held = hold()  # a signal while the run is created would leave it open for good: raised just below instead
+    hold()  # a signal while the run is created would leave it open for good: raised just below instead
     try:
         run = client.create_run(exp_id, run_name=name, tags=all_tags)
     except BaseException:
-        release(held)
+        release()
         raise
     run_id = run.info.run_id
     try:
-        release(held)
+        release()
         yield TrialLogger(client, run_id)
     except Stopped as e:
         _close(client, run_id, "KILLED", {"error": str(e), STOP_TAG: e.name})
@@ -255,11 +255,11 @@ def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str],
             raise stop from e
         _close(client, run_id, "FAILED", {"error": f"{type(e).__name__}: {e}"[:5000]})
         raise
-    held = hold()  # the trial is done: a signal now is raised once its run says FINISHED
+    hold()  # the trial is done: a signal now is raised once its run says FINISHED
     try:
         client.set_terminated(run_id, status="FINISHED")
     finally:
-        release(held)
+        release()
 
 
 def _close(client: MlflowClient, run_id: str, status: str, tags: Mapping[str, str]) -> None:

@@ -108,8 +108,6 @@ def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None, setup: Tria
 
 def log_result(log: tracking.TrialLogger, cfg: Mapping, scenario: Scenario, result: TrialResult) -> None:
     """Metrics, per-episode series, the per-episode table and a trajectory plot."""
-    from hri_bench.plotting import plot_episodes, spread
-
     log.metrics(result.summary)
     m = result.measures
     log.series("episode_reward", m["reward"].tolist())
@@ -122,6 +120,8 @@ def log_result(log: tracking.TrialLogger, cfg: Mapping, scenario: Scenario, resu
     log.npz(dataclasses.asdict(result.episodes), "trajectories.npz")
     n_plot = int(cfg["tracking"].get("plot_episodes", 6))
     if n_plot > 0:
+        from hri_bench.plotting import plot_episodes, spread  # matplotlib: ~1 CPU-s to import, only when plotting
+
         fig = plot_episodes(scenario, result.episodes, spread(len(m["reward"]), n_plot), title=run_name(cfg))
         log.figure(fig, "trajectories.png")
         import matplotlib.pyplot as plt

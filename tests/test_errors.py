@@ -8,6 +8,7 @@ import signal
 import sqlite3
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -264,9 +265,19 @@ def test_a_signal_while_the_trials_run_is_being_created_still_ends_that_run_kill
 
     monkeypatch.setattr(MlflowClient, "create_run", create_then_signal)
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
-    with pytest.raises(Stopped, match="SIGTERM"):
-        with stop_on_signals(), tracking.trial_run(uri, "signals", "trial", {"trial_hash": "h"}):
-            time.sleep(5)  # not reached: the held signal is raised as the trial starts
+    done = threading.Event()
+
+    def another_thread() -> None:  # a trial has threads (torch, MLflow): the OS signals any not blocking it
+        while not done.is_set():
+            time.sleep(0.01)
+
+    threading.Thread(target=another_thread).start()
+    try:
+        with pytest.raises(Stopped, match="SIGTERM"):
+            with stop_on_signals(), tracking.trial_run(uri, "signals", "trial", {"trial_hash": "h"}):
+                time.sleep(5)  # not reached: the held signal is raised as the trial starts
+    finally:
+        done.set()
     [(run, status, _, _)] = trials(tmp_path / "mlflow.db")
     assert status == "KILLED" and _stop_reasons(tmp_path / "mlflow.db") == {run: "SIGTERM"}
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from functools import cache
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -322,7 +323,7 @@ def test_learners_run_end_to_end_against_each_human(name, learner):
     assert math.isfinite(s["test_reward"]) and s["collisions"] == s["human_unconverged_rate"] == 0
     if learner == "tom":  # IRL fitted the default human's features to this human's data: converged, uphill, moved
         objective = res.curves["irl_objective"]
-        assert s["learned.irl.converged"] == 1 and all(b >= a - 1e-9 for a, b in zip(objective, objective[1:]))
+        assert s["learned.irl.converged"] == 1 and all(b >= a - 1e-9 for a, b in pairwise(objective))
         weights = [k.removeprefix("learned.weight.") for k in s if k.startswith("learned.weight.")]
         assert weights and any(s[f"learned.weight.{w}"] != s[f"learned.pretrain.weight.{w}"] for w in weights)
     else:
