@@ -53,6 +53,30 @@ def cli(*args: str, cwd: Path, timeout: float = 600, fresh_store: bool = False) 
                           text=True, timeout=timeout)
 
 
+def cli_here(*args: str, cwd: Path, monkeypatch, capfd) -> subprocess.CompletedProcess:
+    """`python -m hri_bench ARGS` in this process, as `cli` gives it (exit code, stdout, stderr), ~12 CPU-s sooner:
+    no new interpreter importing torch and MLflow. Not for what needs a process of its own (signals, kills), nor
+    for sweeps with joblib workers (loky keeps them for the next sweep, in the directory of the first)."""
+    from hri_bench.__main__ import cli as hri_bench_cli
+
+    env = _prepared(args, cwd, fresh_store=False)
+    monkeypatch.chdir(cwd)
+    monkeypatch.setattr(sys, "argv", ["hri_bench", *args])
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", "")  # recorded, so that what mlflow.set_tracking_uri sets is undone
+    monkeypatch.delenv("MLFLOW_TRACKING_URI")
+    monkeypatch.setenv("MLFLOW_DISABLE_TELEMETRY", env["MLFLOW_DISABLE_TELEMETRY"])
+    capfd.readouterr()
+    code = 0
+    try:
+        hri_bench_cli()
+    except SystemExit as e:  # what the interpreter does with it: a message goes to stderr, exit 1
+        if isinstance(e.code, str):
+            print(e.code, file=sys.stderr)
+        code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+    out = capfd.readouterr()
+    return subprocess.CompletedProcess(["hri_bench", *args], code, out.out, out.err)
+
+
 def cli_background(*args: str, cwd: Path) -> subprocess.Popen:
     """The same, started in its own process group (so that the launcher and its workers can be killed);
     its output goes to cwd/background.log."""

@@ -216,18 +216,18 @@ def test_mb_off_fits_on_the_shared_off_policy_dataset(tmp_path):
 
 
 def test_a_repeated_mb_i_trial_hits_the_cache_and_gives_the_identical_test_reward(tmp_path):
-    """Two rounds of 10 steps, each 5 on-policy + 5 idealized; the second run loads the trained model."""
-    cfg = composed("learner=mb_i", "n_samples=20", "learner.schedule.iterations=2", f"cache_dir={tmp_path}", *TINY)
+    """Two rounds of 6 steps, each 3 on-policy + 3 idealized; the second run loads the trained model."""
+    cfg = composed("learner=mb_i", "n_samples=12", "learner.schedule.iterations=2", f"cache_dir={tmp_path}", *TINY)
     first = run_trial(cfg)
     again = run_trial(cfg)
     assert first.summary["model_from_cache"] == 0.0 and again.summary["model_from_cache"] == 1.0
     assert again.summary["test_reward"] == first.summary["test_reward"]
     assert np.isfinite(first.summary["test_reward"])
     data = Dataset.load(first.model_dir / "interaction.npz")
-    assert len(data) == 20 and data.kind == "on_policy+idealized"
-    assert np.bincount(data.episode).tolist() == [5, 5, 5, 5]  # per round: an on-policy, then an idealized episode
+    assert len(data) == 12 and data.kind == "on_policy+idealized"
+    assert np.bincount(data.episode).tolist() == [3, 3, 3, 3]  # per round: an on-policy, then an idealized episode
     assert set(first.curves) >= {"pretrain_loss", "fit0_loss", "fit1_loss", "new_data_loss"}
-    assert first.curves["round_samples"] == [10.0, 10.0] and (first.model_dir / "model.pt").exists()
+    assert first.curves["round_samples"] == [6.0, 6.0] and (first.model_dir / "model.pt").exists()
 
 
 def test_black_box_learners_of_one_seed_share_one_cached_pretraining(tmp_path):

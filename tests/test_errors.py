@@ -13,13 +13,14 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import cli, cli_background, parents, trials, trials_so_far
+from helpers import cli, cli_background, cli_here, parents, trials, trials_so_far
 from test_sweeps import FAST
 
 from hri_bench.__main__ import cli as hri_bench_cli
 
 # A cheap trial, so that a value the checks let through would at least fail fast.
-CHEAP = ["learner=constant_velocity", "n_test_episodes=1", "scenario.episode_steps=2", "tracking.plot_episodes=0"]
+CHEAP = ["learner=constant_velocity", "n_test_episodes=1", "scenario.episode_steps=2", "planner.starts=[warm]",
+         "planner.outer_max_iter=5", "tracking.plot_episodes=0"]
 
 # (overrides, what the one line says). Each case is a value a config accepts syntactically and cannot run.
 BAD_INPUT = [
@@ -196,17 +197,22 @@ def test_a_trial_that_fails_at_run_time_is_one_line_and_a_failed_run(tmp_path, m
 
 # --- sweeps: a bad value fails its own trial, reported in one line beside the counts --------------------------
 
-SWEEP_CASES = [
-    (["seed=0,-1"], 1, ["trial failed: constant_velocity | default | n=0 | seed=-1 [", "]: ConfigError: seed must be "
-                                                                                    "an integer in [0, 4294967295]"]),
-    (["seed=0,1", "cache_dir=/proc/forbidden"], 0, ["trial failed: constant_velocity | default | n=0 | seed=0 [",
-                                                    "cache_dir '/proc/forbidden': cannot create or write /proc"]),
+SWEEP_CASES = [  # in joblib's worker processes (the error crosses back to the launcher), and in the launcher's own
+    (["seed=0,-1", "hydra.launcher.n_jobs=2"], 1, ["trial failed: constant_velocity | default | n=0 | seed=-1 [",
+                                                   "]: ConfigError: seed must be an integer in [0, 4294967295]"]),
+    (["seed=0,1", "cache_dir=/proc/forbidden", "hydra.launcher.n_jobs=1"], 0,
+     ["trial failed: constant_velocity | default | n=0 | seed=0 [", "cache_dir '/proc/forbidden': cannot create or write /proc"]),
 ]
 
 
-@pytest.mark.parametrize("overrides, finished, words", SWEEP_CASES, ids=[" ".join(o) for o, _, _ in SWEEP_CASES])
-def test_a_sweep_reports_each_bad_trial_in_one_line_without_a_traceback(tmp_path, overrides, finished, words):
-    res = cli("-m", *FAST, *overrides, "hydra.launcher.n_jobs=2", cwd=tmp_path)
+@pytest.mark.parametrize("overrides, finished, words", SWEEP_CASES, ids=[" ".join(o[:-1]) for o, _, _ in SWEEP_CASES])
+def test_a_sweep_reports_each_bad_trial_in_one_line_without_a_traceback(tmp_path, monkeypatch, capfd, overrides,
+                                                                       finished, words):
+    args = ["-m", *FAST, *overrides]
+    if "hydra.launcher.n_jobs=2" in overrides:
+        res = cli(*args, cwd=tmp_path)
+    else:  # no new interpreter needed: the trials run in this one
+        res = cli_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd)
     assert res.returncode == 1
     assert "Traceback" not in res.stderr + res.stdout
     ours = [ln for ln in res.stderr.splitlines() if ln.startswith("hri_bench:")]
@@ -220,9 +226,10 @@ def test_a_sweep_reports_each_bad_trial_in_one_line_without_a_traceback(tmp_path
     assert parents(tmp_path / "mlflow.db")[-1][1] == "FAILED"
 
 
-def test_a_sweep_on_an_unreachable_store_stops_at_once_in_one_line(tmp_path):
+def test_a_sweep_on_an_unreachable_store_stops_at_once_in_one_line(tmp_path, monkeypatch, capfd):
     start = time.monotonic()
-    res = cli("-m", *FAST, "seed=0,1", "tracking.uri=http://127.0.0.1:9", cwd=tmp_path)
+    res = cli_here("-m", *FAST, "seed=0,1", "tracking.uri=http://127.0.0.1:9", cwd=tmp_path, monkeypatch=monkeypatch,
+                   capfd=capfd)
     assert res.returncode != 0 and time.monotonic() - start < 30
     assert res.stderr.strip() == "hri_bench: error: tracking.uri http://127.0.0.1:9: no MLflow tracking server " \
                                  "answers ([Errno 111] Connection refused)"

@@ -11,15 +11,15 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import ROOT, cli, cli_background, composed, parents, trials, trials_so_far
+from helpers import ROOT, cli, cli_background, cli_here, composed, parents, trials, trials_so_far
 from omegaconf import OmegaConf
 
 from hri_bench.resume import trial_hash
 
 SWEEPS = sorted(p.stem for p in (ROOT / "sweeps" / "sweep").glob("*.yaml"))
-# Trials of a few milliseconds of work each: the cost is process start-up, not planning.
+# Trials of a few tenths of a second each (one short episode, a capped planner): what is tested is the sweep.
 FAST = ["learner=constant_velocity", "n_samples=0", "n_test_episodes=1", "scenario.episode_steps=5",
-        "tracking.plot_episodes=0", "cache_dir=null"]
+        "planner.starts=[warm]", "planner.outer_max_iter=5", "tracking.plot_episodes=0", "cache_dir=null"]
 
 
 @pytest.fixture(autouse=True)
@@ -97,7 +97,7 @@ def test_trial_hash_ignores_what_changes_no_result():
 
 # --- running sweeps -----------------------------------------------------------------------------------------
 
-def test_a_killed_sweep_resumes_without_rerunning_finished_trials(tmp_path):
+def test_a_killed_sweep_resumes_without_rerunning_finished_trials(tmp_path, monkeypatch, capfd):
     db = tmp_path / "mlflow.db"
     args = ["-m", *FAST, "seed=range(4)", "hydra.launcher.n_jobs=1"]  # one at a time: a kill always lands mid-sweep
     proc = cli_background(*args, cwd=tmp_path)
@@ -111,7 +111,7 @@ def test_a_killed_sweep_resumes_without_rerunning_finished_trials(tmp_path):
     done = {h: run for run, status, h, _ in first if status == "FINISHED"}
     assert 1 <= len(done) < 4, f"the kill came too late to test anything: {len(done)} finished"
 
-    res = cli(*args, cwd=tmp_path)
+    res = cli_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd)  # the resume
     assert res.returncode == 0, res.stderr[-3000:]
     (parent, status) = parents(db)[-1]
     assert status == "FINISHED"
@@ -125,18 +125,18 @@ def test_a_killed_sweep_resumes_without_rerunning_finished_trials(tmp_path):
     assert f"{4 - len(done)} trials finished, {len(done)} skipped" in res.stderr
 
 
-def test_a_sweep_continues_on_a_new_machine_from_the_committed_export(tmp_path):
+def test_a_sweep_continues_on_a_new_machine_from_the_committed_export(tmp_path, monkeypatch, capfd):
     from analysis import export
 
     old, new, results = tmp_path / "old", tmp_path / "new", tmp_path / "results"
     old.mkdir(), new.mkdir()
     sweep = ["-m", "+sweep=s0", *FAST, "hydra.launcher.n_jobs=1"]
-    assert cli(*sweep, "seed=0,1", cwd=old).returncode == 0
+    assert cli_here(*sweep, "seed=0,1", cwd=old, monkeypatch=monkeypatch, capfd=capfd).returncode == 0
     assert export.main(["--tracking-uri", f"sqlite:///{old / 'mlflow.db'}", "--out", str(results)]) == 0
     exported = {h for _, _, h, _ in trials(old / "mlflow.db")}
 
     # The old machine is gone; the new one has the committed export and an empty store.
-    res = cli(*sweep, "seed=0,1,2", f"resume_export={results}", cwd=new)
+    res = cli_here(*sweep, "seed=0,1,2", f"resume_export={results}", cwd=new, monkeypatch=monkeypatch, capfd=capfd)
     assert res.returncode == 0, res.stderr[-3000:]
     ran = trials(new / "mlflow.db")
     assert len(ran) == 1 and ran[0][2] not in exported  # only seed 2 ran
@@ -145,17 +145,18 @@ def test_a_sweep_continues_on_a_new_machine_from_the_committed_export(tmp_path):
     assert parents(new / "mlflow.db")[-1][1] == "FINISHED"
 
 
-def test_failing_trials_are_reported_and_do_not_stop_the_others(tmp_path):
+def test_failing_trials_are_reported_and_do_not_stop_the_others(tmp_path, monkeypatch, capfd):
     # Two ways a trial fails at run time: a weight that passes validation (finite) but overflows the human's
     # reward, so that its best response diverges; and a bad value, which in a sweep fails only its own trial.
-    res = cli("-m", *FAST, "human.weights.progress=35,1e+300", "n_test_episodes=1,0", "hydra.launcher.n_jobs=1",
-              cwd=tmp_path)  # one worker keeps the test cheap; test_app's sweep test covers parallel workers
+    res = cli_here("-m", *FAST, "human.weights.progress=35,1e+300", "n_test_episodes=1,0", "hydra.launcher.n_jobs=1",
+                   cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd)  # test_app's sweep test covers parallel workers
     assert res.returncode != 0
     db = tmp_path / "mlflow.db"
     assert sorted(s for _, s, _, _ in trials(db)) == ["FAILED", "FAILED", "FAILED", "FINISHED"]
     lines = [ln for ln in res.stderr.splitlines() if ln.startswith("hri_bench: trial failed:")]
     assert len(lines) == 3 and all("constant_velocity | default | n=0 | seed=0 [" in ln for ln in lines)
-    named = {frozenset(ln.split("[", 1)[1].split("]", 1)[0].split()): ln.split("]: ", 1)[1] for ln in lines}
+    heads_errors = [ln.split("]: ", 1) for ln in lines]  # "<trial> [<overrides>]: <error>"
+    named = {frozenset(head.split(" [", 1)[1].split()): error for head, error in heads_errors}
     [diverged] = [e for o, e in named.items() if {"human.weights.progress=1e+300", "n_test_episodes=1"} <= o]
     assert diverged.startswith("PlannerDivergedError: best response diverged")
     bad = [e for o, e in named.items() if "n_test_episodes=0" in o]
