@@ -6,7 +6,7 @@ import sqlite3
 from pathlib import Path
 
 import pytest
-from helpers import cli, composed
+from helpers import cli, cli_here, composed
 
 from hri_bench.registry import HUMANS, LEARNERS
 from hri_bench.trial import run_trial
@@ -16,8 +16,8 @@ TINY = ["n_test_episodes=2", "scenario.episode_steps=3", "tracking.plot_episodes
         "planner.outer_max_iter=5"]
 
 
-def test_help_lists_the_config_groups(tmp_path):
-    out = cli("--help", cwd=tmp_path).stdout
+def test_help_lists_the_config_groups(tmp_path, monkeypatch, capfd):
+    out = cli_here("--help", cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd).stdout
     groups = out.split("== Config ==")[0]
     lines = {line.split(":")[0].strip(): line for line in groups.splitlines() if ":" in line}
     for name in LEARNERS.names():
@@ -27,13 +27,13 @@ def test_help_lists_the_config_groups(tmp_path):
     assert "nested" in lines["planner"] and "merge" in lines["scenario"]
 
 
-def test_cfg_job_prints_the_composed_config(tmp_path):
-    out = cli("--cfg", "job", "seed=7", cwd=tmp_path).stdout
+def test_cfg_job_prints_the_composed_config(tmp_path, monkeypatch, capfd):
+    out = cli_here("--cfg", "job", "seed=7", cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd).stdout
     assert "seed: 7" in out and "n_test_episodes: 50" in out and "horizon: 5" in out
 
 
-def test_unknown_human_gets_hydras_error_listing_the_options(tmp_path):
-    res = cli("human=nope", cwd=tmp_path)
+def test_unknown_human_gets_hydras_error_listing_the_options(tmp_path, monkeypatch, capfd):
+    res = cli_here("human=nope", cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd)
     assert res.returncode != 0
     assert "Could not find 'human/nope'" in res.stderr and "default" in res.stderr
 
@@ -88,8 +88,8 @@ def test_sweep_runs_trials_in_parallel_as_children_of_one_parent_run(tmp_path):
 @pytest.mark.parametrize("override, message", [
     ("learner=nope", "Could not find 'learner/nope'"),
 ])
-def test_unknown_learner_gets_hydras_error(tmp_path, override, message):
-    res = cli(override, cwd=tmp_path)
+def test_unknown_learner_gets_hydras_error(tmp_path, monkeypatch, capfd, override, message):
+    res = cli_here(override, cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd)
     assert res.returncode != 0 and message in res.stderr and "oracle" in res.stderr
 
 

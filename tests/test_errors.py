@@ -201,7 +201,8 @@ SWEEP_CASES = [  # in joblib's worker processes (the error crosses back to the l
     (["seed=0,-1", "hydra.launcher.n_jobs=2"], 1, ["trial failed: constant_velocity | default | n=0 | seed=-1 [",
                                                    "]: ConfigError: seed must be an integer in [0, 4294967295]"]),
     (["seed=0,1", "cache_dir=/proc/forbidden", "hydra.launcher.n_jobs=1"], 0,
-     ["trial failed: constant_velocity | default | n=0 | seed=0 [", "cache_dir '/proc/forbidden': cannot create or write /proc"]),
+     ["trial failed: constant_velocity | default | n=0 | seed=0 [",
+      "cache_dir '/proc/forbidden': cannot create or write /proc"]),
 ]
 
 

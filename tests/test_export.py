@@ -5,14 +5,12 @@ The store is real: two tiny constant-velocity trials run by `python -m hri_bench
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import cli
 from omegaconf import OmegaConf
 
 from analysis import __main__ as analysis_cli
@@ -28,13 +26,12 @@ SCENARIO_CFG = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "scenario" 
 def store(tmp_path_factory) -> str:
     """An MLflow store holding a finished smoke s0 sweep of two tiny trials (constant velocity, seeds 0 and 1)."""
     where = tmp_path_factory.mktemp("store")
-    uri = f"sqlite:///{where / 'mlflow.db'}"
-    cmd = [sys.executable, "-m", "hri_bench", "-m", "+sweep=s0", "learner=constant_velocity", "n_samples=0", "seed=0,1",
-           "n_test_episodes=3", "scenario.episode_steps=10", "hydra.launcher.n_jobs=1", f"tracking.uri={uri}",
-           f"cache_dir={where / 'cache'}", f"hydra.sweep.dir={where / 'multirun'}", "tracking.plot_episodes=0"]
-    done = subprocess.run(cmd, cwd=where, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    done = cli("-m", "+sweep=s0", "learner=constant_velocity", "n_samples=0", "seed=0,1", "n_test_episodes=3",
+               "scenario.episode_steps=10", "planner.starts=[warm]", "planner.outer_max_iter=5", "hydra.launcher.n_jobs=1",
+               f"cache_dir={where / 'cache'}", f"hydra.sweep.dir={where / 'multirun'}", "tracking.plot_episodes=0",
+               cwd=where)  # its store: where/mlflow.db
     assert done.returncode == 0, done.stderr[-2000:]
-    return uri
+    return f"sqlite:///{where / 'mlflow.db'}"
 
 
 def sorted_frame(frame: pd.DataFrame) -> pd.DataFrame:
