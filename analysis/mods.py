@@ -24,36 +24,21 @@ import torch  # noqa: E402
 from hydra import compose, initialize_config_dir  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
 
-from hri_bench.evaluation import Episodes, run_episodes  # noqa: E402
 from hri_bench.humans.base import HumanSimulator  # noqa: E402
 from hri_bench.humans.obstructed_view import cone_mask  # noqa: E402
 from hri_bench.plotting import draw_scene  # noqa: E402
-from hri_bench.robots import Robot  # noqa: E402
+from hri_bench.robots import ReplayRobot  # noqa: E402
+from hri_bench.rollout import Episodes, run_episodes  # noqa: E402
 from hri_bench.trial import build_setup  # noqa: E402
 from hri_bench.world.dynamics import DTYPE  # noqa: E402
 from hri_bench.world.rewards import LinearReward  # noqa: E402
-from hri_bench.world.scenario import Scenario, Situation  # noqa: E402
+from hri_bench.world.scenario import Scenario  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 HUMANS = ("default", "obstructed_view", "lane_prediction", "myopic", "nonisotropic", "bounded_controls",
           "blindspot_protective", "panicking", "aggressive")
 CONTOURS = ("default", "nonisotropic", "blindspot_protective", "aggressive")
 FAR = 1e3  # a robot this far away is in no feature
-
-
-class ReplayRobot(Robot):
-    """Drives a fixed control sequence (steps, 2); its plan at step t is the next T controls (last repeated)."""
-
-    def __init__(self, controls: torch.Tensor, horizon: int = 5) -> None:
-        self.controls, self.horizon, self.t = controls, horizon, 0
-
-    def reset(self, batch: int) -> None:
-        self.t = 0
-
-    def act(self, sit: Situation) -> torch.Tensor:
-        idx = torch.arange(self.t, self.t + self.horizon).clamp(max=len(self.controls) - 1)
-        self.t += 1
-        return self.controls[idx].expand(sit.batch, -1, -1).clone()
 
 
 def merge_left_controls(steps: int, speed: float, steer: float = 1.0, turn_steps: int = 4,

@@ -26,7 +26,8 @@ import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from hri_bench.evaluation import outcome_measures, run_episodes
+from hri_bench.evaluation import outcome_measures
+from hri_bench.rollout import run_episodes
 from hri_bench.trial import build_setup
 from hri_bench.world.dynamics import DTYPE
 from hri_bench.world.scenario import Situation

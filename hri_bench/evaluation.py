@@ -1,68 +1,15 @@
-"""Test episodes: robot and ground-truth human drive together; test reward and outcome measures.
+"""Outcome measures of test episodes: test reward, merge outcome, collisions and the rest, per episode and
+summarised over a trial (hri_bench/rollout.py runs the episodes).
 
-All episodes of a batch run in lock step (one planner call per time step for the whole batch).
 The test reward of an episode is the robot's cumulative reward r_R over the executed steps.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
-import torch
-from tqdm.auto import tqdm
 
-from hri_bench.humans.base import HumanSimulator
-from hri_bench.robots import Robot
-from hri_bench.world.dynamics import shift
-from hri_bench.world.scenario import Scenario, Situation
-
-
-@dataclass
-class Episodes:
-    """Trajectories of a batch of episodes (numpy, for logging and plots)."""
-
-    robot: np.ndarray  # (B, steps + 1, 4)
-    human: np.ndarray  # (B, steps + 1, 4)
-    trucks: np.ndarray  # (B, steps + 1, M, 3)
-    u_R: np.ndarray  # (B, steps, 2) executed robot controls
-    u_H: np.ndarray  # (B, steps, 2) executed human controls
-    rewards: np.ndarray  # (B, steps) robot reward per executed step
-    planned_R: np.ndarray  # (B, steps, T, 2) robot plans the human saw
-    predicted_H: np.ndarray | None  # (B, steps, T, 2) the robot's predictions of the human, where it has a model
-
-
-def run_episodes(scenario: Scenario, robot: Robot, human: HumanSimulator, start: Situation,
-                 steps: int | None = None, progress: bool = False) -> Episodes:
-    """Run len(start) episodes of `steps` (default: scenario.episode_steps) steps in lock step."""
-    steps = scenario.episode_steps if steps is None else steps
-    dyn, B = scenario.dynamics, start.batch
-    robot.reset(B)
-    sit = start
-    warm_H = dyn.constant_velocity_controls(sit.x_H, human.horizon)
-    xs_R, xs_H, trucks = [sit.x_R], [sit.x_H], [sit.trucks]
-    us_R, us_H, rewards, plans, preds = [], [], [], [], []
-    for _ in tqdm(range(steps), desc="episode steps", disable=not progress, leave=False):
-        u_R = robot.act(sit).detach()
-        u_H = human.act(sit, u_R, warm_H).detach()
-        warm_H = shift(u_H)
-        x_R, x_H = dyn.step(sit.x_R, u_R[:, 0]), dyn.step(sit.x_H, u_H[:, 0])
-        nxt = sit.advance(x_R, x_H, dyn.dt, torch.cat([u_R[:, 0], u_H[:, 0]], dim=-1))
-        r = scenario.robot_reward.per_step(
-            sit.x_R, u_R[:, :1], x_H[:, None, None, :2], nxt.trucks[:, None, :, :2]
-        )[:, 0]
-        xs_R.append(x_R), xs_H.append(x_H), trucks.append(nxt.trucks)
-        us_R.append(u_R[:, 0]), us_H.append(u_H[:, 0]), rewards.append(r), plans.append(u_R)
-        pred = getattr(robot, "last_prediction", None)
-        preds.append(pred if pred is not None else torch.full_like(u_R, float("nan")))
-        sit = nxt
-
-    def np_stack(xs: list[torch.Tensor]) -> np.ndarray:
-        return torch.stack(xs, dim=1).detach().numpy()
-
-    pred_arr = np_stack(preds)
-    return Episodes(np_stack(xs_R), np_stack(xs_H), np_stack(trucks), np_stack(us_R), np_stack(us_H),
-                    np_stack(rewards), np_stack(plans), None if np.isnan(pred_arr).all() else pred_arr)
+from hri_bench.rollout import Episodes
+from hri_bench.world.scenario import Scenario
 
 
 def outcome_measures(scenario: Scenario, ep: Episodes) -> dict[str, np.ndarray]:

@@ -8,7 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from hri_bench.evaluation import Episodes  # noqa: E402
+from hri_bench.rollout import Episodes  # noqa: E402
 from hri_bench.world.road import Road  # noqa: E402
 from hri_bench.world.scenario import Scenario  # noqa: E402
 

@@ -59,3 +59,19 @@ class ConstantVelocityRobot(Robot):
 
     def act(self, sit: Situation) -> torch.Tensor:
         return self.dynamics.constant_velocity_controls(sit.x_R, self.horizon)
+
+
+class ReplayRobot(Robot):
+    """Drives a fixed control sequence (steps, 2); its plan at step t is the next T controls (last repeated).
+    Scripted manoeuvres: the human-modification figure (analysis/mods.py) and the humans' tests."""
+
+    def __init__(self, controls: torch.Tensor, horizon: int = 5) -> None:
+        self.controls, self.horizon, self.t = controls, horizon, 0
+
+    def reset(self, batch: int) -> None:
+        self.t = 0
+
+    def act(self, sit: Situation) -> torch.Tensor:
+        idx = torch.arange(self.t, self.t + self.horizon).clamp(max=len(self.controls) - 1)
+        self.t += 1
+        return self.controls[idx].expand(sit.batch, -1, -1).clone()

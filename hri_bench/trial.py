@@ -13,11 +13,12 @@ import numpy as np
 import torch
 
 from hri_bench.cache import ArtifactCache
-from hri_bench.evaluation import Episodes, outcome_measures, run_episodes, summarize
+from hri_bench.evaluation import outcome_measures, summarize
 from hri_bench.learners.base import TrialSetup
 from hri_bench.planning import kernels
 from hri_bench.planning.nested import NestedPlanner, PlannerConfig
 from hri_bench.registry import HUMANS, LEARNERS
+from hri_bench.rollout import Episodes, run_episodes
 from hri_bench.validation import validate
 from hri_bench.world.scenario import Scenario
 

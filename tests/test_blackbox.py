@@ -10,9 +10,9 @@ from helpers import composed
 from hri_bench.blackbox import Encoding, NetworkHumanModel, Predictor, Standardizer, TrainingConfig, split_budget, train
 from hri_bench.data.collect import episodes_to_dataset
 from hri_bench.data.dataset import Dataset
-from hri_bench.evaluation import run_episodes
 from hri_bench.planning.human_model import BestResponseModel, PlanContext
 from hri_bench.robots import ConstantVelocityRobot
+from hri_bench.rollout import run_episodes
 from hri_bench.trial import build_setup, run_trial
 from hri_bench.world.dynamics import DTYPE
 from hri_bench.world.scenario import Situation

@@ -53,8 +53,9 @@ def test_the_test_episodes_tell_the_oracle_from_the_constant_velocity_robot(scen
     are the ones the other compiled tests build."""
     from scipy.stats import wilcoxon
 
-    from hri_bench.evaluation import outcome_measures, run_episodes
+    from hri_bench.evaluation import outcome_measures
     from hri_bench.robots import ConstantVelocityRobot, PlanningRobot
+    from hri_bench.rollout import run_episodes
 
     start = scenario.test_starts(50)
     robots = {"oracle": PlanningRobot(make_planner(), human.true_model()),

@@ -19,8 +19,8 @@ from hri_bench.envs.core import EnvConfig
 from hri_bench.envs.merge_env import MergeEnv
 from hri_bench.envs.vec_env import MergeVecEnv
 from hri_bench.envs.world import build_world, default_config
-from hri_bench.evaluation import run_episodes
 from hri_bench.learners.ppo import PolicyRobot
+from hri_bench.rollout import run_episodes
 
 
 def short_world(steps: int = 4):

@@ -12,13 +12,13 @@ import pytest
 import torch
 from helpers import composed
 
-from analysis.mods import ReplayRobot, merge_left_controls, robot_cost_map
-from hri_bench.evaluation import Episodes, run_episodes
+from analysis.mods import merge_left_controls, robot_cost_map
 from hri_bench.humans.closed_loop import PlanModel, RolloutModel
 from hri_bench.learners.base import TrialSetup
 from hri_bench.planning.human_model import BestResponseModel, PlanContext
 from hri_bench.registry import HUMANS
-from hri_bench.robots import ConstantVelocityRobot
+from hri_bench.robots import ConstantVelocityRobot, ReplayRobot
+from hri_bench.rollout import Episodes, run_episodes
 from hri_bench.trial import build_setup, run_trial
 from hri_bench.world.dynamics import DTYPE
 from hri_bench.world.scenario import Situation

@@ -21,11 +21,11 @@ import numpy as np
 import torch
 
 from hri_bench.data.dataset import Dataset
-from hri_bench.evaluation import Episodes, run_episodes
 from hri_bench.humans.base import HumanSimulator
 from hri_bench.planning.human_model import HumanModel
 from hri_bench.planning.nested import NestedPlanner
 from hri_bench.robots import ConstantVelocityRobot, PlanningRobot, Robot
+from hri_bench.rollout import Episodes, run_episodes
 from hri_bench.world.dynamics import DTYPE
 from hri_bench.world.scenario import Scenario, Situation
 

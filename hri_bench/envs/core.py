@@ -1,10 +1,10 @@
 """One batched time step of the merge task for a policy: the shared core of the single and the vector env.
 
-A step runs exactly as a test episode's step in `evaluation.run_episodes`: the robot's plan (the action,
-then constant velocity) is shown to the ground-truth human, who best-responds (one solver call for the
-whole batch), both cars execute their first control, and the reward is the robot's
-`scenario.robot_reward.per_step` of the executed step. So the return of an episode without a catastrophe
-is the test reward `run_episodes` reports for the same start and controls (tested).
+A step is a test episode's step, `rollout.step`: the robot's plan (the action, then constant velocity) is
+shown to the ground-truth human, who best-responds (one solver call for the whole batch), both cars execute
+their first control, and the reward is the robot's `scenario.robot_reward.per_step` of the executed step.
+So the return of an episode without a catastrophe is the test reward `rollout.run_episodes` reports for
+the same start and controls (tested).
 
 Catastrophes end an episode early: a collision (robot with human, or robot with a truck) or a car off the
 road, with the definitions of `evaluation.outcome_measures`, checked on the post-step states. The reward
@@ -31,6 +31,7 @@ import torch
 
 from hri_bench.envs.encoding import Encoding
 from hri_bench.humans.base import HumanSimulator
+from hri_bench.rollout import step
 from hri_bench.world.dynamics import shift
 from hri_bench.world.scenario import Scenario, Situation
 
@@ -139,10 +140,8 @@ class MergeCore:
         if controls.shape[0] != sit.batch:
             raise ValueError(f"got {controls.shape[0]} actions for {sit.batch} environments")
         u_R = self.encoding.plan(dyn, sit.x_R, controls)
-        u_H = self.human.act(sit, u_R, warm_H).detach()
-        x_R, x_H = dyn.step(sit.x_R, u_R[:, 0]), dyn.step(sit.x_H, u_H[:, 0])
-        nxt = sit.advance(x_R, x_H, dyn.dt)
-        r = sc.robot_reward.per_step(sit.x_R, u_R[:, :1], x_H[:, None, None, :2], nxt.trucks[:, None, :, :2])[:, 0]
-        collision, offroad = catastrophes(sc, nxt)
+        done = step(sc, self.human, sit, u_R, warm_H, history=False)
+        collision, offroad = catastrophes(sc, done.next)
+        r = done.reward
         reward = torch.where(collision | offroad, torch.full_like(r, -self.config.catastrophe_penalty), r)
-        return Transition(nxt, shift(u_H), reward, r, collision, offroad)
+        return Transition(done.next, shift(done.u_H), reward, r, collision, offroad)

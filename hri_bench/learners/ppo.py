@@ -3,7 +3,7 @@
 Training runs SB3's PPO on `MergeVecEnv` (n_envs sub-envs, training starts, the trial's ground-truth
 human best-responding to the policy's action extrapolated at constant velocity; `hri_bench.envs`). The
 test episodes run the policy's *mean* action (paper: the controls must be precise, so no sampling at
-evaluation) through the same encoding, via `evaluation.run_episodes` like every learner.
+evaluation) through the same encoding, via `rollout.run_episodes` like every learner.
 
 Budget. n_samples counts env steps. PPO updates after every rollout of `rollout_steps` env steps (n_steps
 = rollout_steps / n_envs per sub-env; 2048 in all is SB3's default with one env, kept for any n_envs so that
