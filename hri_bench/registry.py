@@ -10,10 +10,14 @@ Every registered name needs a ``conf/<group>/<name>.yaml`` so Hydra can compose 
 from __future__ import annotations
 
 import pkgutil
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from importlib import import_module
 from importlib.metadata import entry_points
-from typing import TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
+
+if TYPE_CHECKING:
+    from hri_bench.humans.base import HumanSimulator
+    from hri_bench.world.scenario import Scenario
 
 T = TypeVar("T")
 
@@ -68,3 +72,9 @@ HUMANS = Registry("human", "hri_bench.humans", "hri_bench.humans")
 LEARNERS = Registry("learner", "hri_bench.learners", "hri_bench.learners")
 register_human = HUMANS.register
 register_learner = LEARNERS.register
+
+
+def build_human(scenario: Scenario, cfg: Mapping[str, Any], inner_tol: float, inner_max_iter: int) -> HumanSimulator:
+    """The human of a `human` config (its `name` picks the plugin), solving its best responses to the planner's
+    inner tolerances: the one way a trial, the gymnasium env and mb_n's unmodified human are built."""
+    return HUMANS.get(cfg["name"])(scenario, cfg, inner_tol=float(inner_tol), inner_max_iter=int(inner_max_iter))

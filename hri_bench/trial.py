@@ -17,7 +17,7 @@ from hri_bench.evaluation import outcome_measures, summarize
 from hri_bench.learners.base import TrialSetup
 from hri_bench.planning import kernels
 from hri_bench.planning.nested import NestedPlanner, PlannerConfig
-from hri_bench.registry import HUMANS, LEARNERS
+from hri_bench.registry import LEARNERS, build_human
 from hri_bench.rollout import Episodes, run_episodes
 from hri_bench.validation import validate
 from hri_bench.world.scenario import Scenario
@@ -67,7 +67,7 @@ def build_setup(cfg: Mapping) -> TrialSetup:
     kernels.configure(pcfg.compile, None if cache_dir is None else Path(cache_dir) / "kernels")
 
     def make_human(hcfg: Mapping):
-        return HUMANS.get(hcfg["name"])(scenario, hcfg, inner_tol=pcfg.inner_tol, inner_max_iter=pcfg.inner_max_iter)
+        return build_human(scenario, hcfg, pcfg.inner_tol, pcfg.inner_max_iter)
 
     human = make_human(cfg["human"])
     train_human = make_human(cfg["train_human"]) if cfg.get("train_human") else None

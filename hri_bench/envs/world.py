@@ -14,7 +14,7 @@ from omegaconf import OmegaConf
 
 from hri_bench.envs.core import EnvConfig, MergeCore
 from hri_bench.humans.base import HumanSimulator
-from hri_bench.registry import HUMANS
+from hri_bench.registry import build_human
 from hri_bench.world.scenario import Scenario
 
 CONF = Path(__file__).resolve().parents[2] / "conf"
@@ -30,8 +30,7 @@ def default_config(**groups: str) -> dict[str, Any]:
 def make_human(cfg: Mapping[str, Any], scenario: Scenario) -> HumanSimulator:
     """A fresh ground-truth human of the config, with the planner's inner tolerances (as `trial.build_setup`)."""
     p = cfg["planner"]
-    return HUMANS.get(cfg["human"]["name"])(scenario, cfg["human"], inner_tol=float(p["inner_tol"]),
-                                            inner_max_iter=int(p["inner_max_iter"]))
+    return build_human(scenario, cfg["human"], p["inner_tol"], p["inner_max_iter"])
 
 
 def build_world(cfg: Mapping[str, Any] | None = None) -> tuple[Scenario, HumanSimulator, EnvConfig]:

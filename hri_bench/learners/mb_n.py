@@ -9,7 +9,7 @@ from hri_bench.blackbox.iterative import IterativeLearner
 from hri_bench.data.dataset import Dataset
 from hri_bench.learners.base import TrialSetup
 from hri_bench.planning.human_model import HumanModel
-from hri_bench.registry import HUMANS, register_learner
+from hri_bench.registry import build_human, register_learner
 
 
 @register_learner("mb_n")
@@ -27,7 +27,7 @@ class MbN(IterativeLearner):
         if self._unmodified is None:
             s, ucfg = self.setup, self.cfg["unmodified"]
             p = s.planner.cfg
-            human = HUMANS.get(ucfg["name"])(s.scenario, ucfg, inner_tol=p.inner_tol, inner_max_iter=p.inner_max_iter)
+            human = build_human(s.scenario, ucfg, p.inner_tol, p.inner_max_iter)
             model = human.true_model()
             if model is None:
                 raise ValueError(f"learner.unmodified: human {ucfg['name']!r} has no model to plan with")
