@@ -36,7 +36,7 @@ import mlflow  # noqa: E402
 from mlflow.entities import Metric, Param, Run, RunTag  # noqa: E402
 from mlflow.tracking import MlflowClient  # noqa: E402
 
-from hri_bench.signals import Stopped, hold, release, stopped_by  # noqa: E402
+from hri_bench.signals import hold, release, stopped_by  # noqa: E402
 from hri_bench.validation import ConfigError, check_writable_dir  # noqa: E402
 
 if TYPE_CHECKING:
@@ -242,17 +242,16 @@ def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str],
     try:
         release()
         yield TrialLogger(client, run_id)
-    except Stopped as e:
-        _close(client, run_id, "KILLED", {"error": str(e), STOP_TAG: e.name})
-        raise
-    except (SystemExit, KeyboardInterrupt) as e:  # asked to stop (e.g. submitit requeueing a pre-empted job)
-        _close(client, run_id, "KILLED", {"error": f"{type(e).__name__}: {e}"[:5000], STOP_TAG: type(e).__name__})
-        raise
     except BaseException as e:
-        stop = stopped_by(e)
-        if stop is not None:  # the signal's exception, replaced on its way out by a library's failed clean-up
+        stop = stopped_by(e)  # the signal that stopped the trial, if one did (a library may have replaced its error)
+        if stop is not None:
             _close(client, run_id, "KILLED", {"error": str(stop), STOP_TAG: stop.name})
+            if stop is e:
+                raise
             raise stop from e
+        if isinstance(e, SystemExit | KeyboardInterrupt):  # asked to stop (e.g. submitit requeueing a pre-empted job)
+            _close(client, run_id, "KILLED", {"error": f"{type(e).__name__}: {e}"[:5000], STOP_TAG: type(e).__name__})
+            raise
         _close(client, run_id, "FAILED", {"error": f"{type(e).__name__}: {e}"[:5000]})
         raise
     hold()  # the trial is done: a signal now is raised once its run says FINISHED

@@ -256,6 +256,19 @@ def test_a_signal_whose_exception_a_library_clean_up_replaces_still_ends_the_run
     assert status == "KILLED" and _stop_reasons(tmp_path / "mlflow.db") == {run: "SIGTERM"}
 
 
+@pytest.mark.parametrize("stop", [SystemExit, KeyboardInterrupt])
+def test_a_trial_asked_to_exit_ends_its_run_killed_not_failed(tmp_path, stop):
+    """SystemExit / KeyboardInterrupt inside a trial (submitit requeueing a pre-empted job exits the process)."""
+    from hri_bench import tracking
+
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    with pytest.raises(stop):
+        with tracking.trial_run(uri, "exits", "trial", {"trial_hash": "h"}):
+            raise stop()
+    [(run, status, _, _)] = trials(tmp_path / "mlflow.db")
+    assert status == "KILLED" and _stop_reasons(tmp_path / "mlflow.db") == {run: stop.__name__}
+
+
 def test_a_signal_while_the_trials_run_is_being_created_still_ends_that_run_killed(tmp_path, monkeypatch):
     """SIGTERM just after MLflow created the run, before its id is back in the trial (a Slurm sweep cancelled
     as its tasks start): the trial still closes that run KILLED, instead of leaving it RUNNING for good."""
