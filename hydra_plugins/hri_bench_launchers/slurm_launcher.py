@@ -105,18 +105,30 @@ if SlurmLauncher is not None:
             try:
                 wait(jobs)
             except Stopped:
+                started = [job for job in jobs if Path(job.paths.stdout).exists()]  # their trials may hold a run
                 for job in jobs:
                     job.cancel(check=False)
-                wait(jobs, limit_s=CANCEL_WAIT_S)  # their trials close their own runs (SIGTERM) meanwhile
+                wait(jobs, limit_s=CANCEL_WAIT_S, results_of=started)  # their trials close their own runs (SIGTERM)
                 SWEEP.settled = True
                 raise
             return settle([collect(job, o) for job, o in zip(jobs, job_overrides, strict=True)])
 
 
-def wait(jobs: Sequence[Any], limit_s: float | None = None) -> None:
-    """Until every task has ended, whatever the others do (a cancelled task ends only itself), or `limit_s`."""
+def wait(jobs: Sequence[Any], limit_s: float | None = None, results_of: Sequence[Any] = ()) -> None:
+    """Until every task has ended, whatever the others do (a cancelled task ends only itself), or `limit_s`.
+
+    Tasks in `results_of` have ended only once their result file is written: Slurm calls a cancelled task
+    CANCELLED at once, while its trial, stopped by SIGTERM, is still closing its run (it has KillWait to do so).
+    """
     pending, deadline = list(jobs), None if limit_s is None else time.monotonic() + limit_s
+    awaited = {id(job) for job in results_of}
+
+    def ended(job: Any) -> bool:
+        if id(job) in awaited:
+            return Path(job.paths.result_pickle).exists()
+        return job.done(force_check=deadline is not None)
+
     while pending and (deadline is None or time.monotonic() < deadline):
-        pending = [job for job in pending if not job.done(force_check=deadline is not None)]
+        pending = [job for job in pending if not ended(job)]
         if pending:
             time.sleep(POLL_S)
