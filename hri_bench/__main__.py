@@ -30,7 +30,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from hri_bench.outcomes import shown
+from hri_bench.outcomes import SWEEP, shown
 from hri_bench.signals import Stopped, TrialStopped, stop_on_signals
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -160,8 +160,10 @@ def sweep_trial(resolved: dict[str, Any]) -> float:
             setup = build_setup(resolved)
             check_cache_dir(resolved["cache_dir"])
             result = run_trial(resolved, log, setup)
-    except Stopped as e:  # the run is KILLED; as an Exception, the launcher records it and the others go on
-        raise TrialStopped(f"{name}: {e}") from None
+    except Stopped as e:  # the run is KILLED
+        if SWEEP.launching:  # the trial ran in the launching process (one job at a time): the signal stops the sweep
+            raise
+        raise TrialStopped(f"{name}: {e}") from None  # a worker's: an Exception, which the launcher records
     return _summary(name, result.summary)
 
 

@@ -29,9 +29,11 @@ class Outcomes:
     def __init__(self) -> None:
         self.jobs: list[Outcome] = []
         self.settled = False
+        self.launching = False  # this process launched the sweep (its trials run here with hydra.launcher.n_jobs=1)
 
     def reset(self) -> None:
-        self.jobs, self.settled = [], False
+        """A sweep starts, launched by this process."""
+        self.jobs, self.settled, self.launching = [], False, True
 
     def record(self, overrides: Sequence[str], status: str, error: str) -> None:
         self.jobs.append(Outcome(shown(overrides), status, " ".join(error.split())))

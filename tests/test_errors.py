@@ -334,6 +334,22 @@ def test_a_signal_ends_a_single_trials_run_killed_with_the_reason(tmp_path, sig)
     assert "Traceback" not in log
 
 
+def test_sigterm_ends_a_sweep_whose_trials_run_in_the_launching_process(tmp_path):
+    """hydra.launcher.n_jobs=1: joblib runs the trials one after the other in the launcher itself. The signal
+    stops the sweep, not only the trial under way (the next one used to start)."""
+    proc = cli_background("-m", *SLOW, "seed=0,1,2", "hydra.launcher.n_jobs=1", cwd=tmp_path)
+    db = tmp_path / "mlflow.db"
+    _started(proc, db, tmp_path)
+    os.kill(proc.pid, signal.SIGTERM)
+    assert proc.wait(timeout=120) == 143
+    assert [s for _, s, _, _ in trials(db)] == ["KILLED"]  # the trial under way; the others never started
+    [(parent, status)] = parents(db)
+    assert status == "KILLED" and _stop_reasons(db)[parent] == "SIGTERM"
+    log = (tmp_path / "background.log").read_text()
+    assert "hri_bench: error: sweep stopped by SIGTERM" in log and "Traceback" not in log
+    assert "0 failed, 1 killed" in log
+
+
 @pytest.mark.parametrize("target", ["group", "launcher"])
 def test_sigterm_ends_a_sweep_and_its_running_trials_killed(tmp_path, target):
     """A scheduler signals the whole process group; `kill <pid>` only the launching process."""
