@@ -48,8 +48,9 @@ def _raise(signum: int, frame: object) -> None:
     raise last
 
 
-def stopped_by(e: BaseException) -> Stopped | None:
-    """The `Stopped` behind `e`: `e` itself, one in its chain, or else the signal this process received.
+def stopped_by(e: BaseException, before: Stopped | None = None) -> Stopped | None:
+    """The `Stopped` behind `e`: `e` itself, one in its chain, or else the signal this process received
+    (if it is not `before`, the one already received when the caller started).
 
     The signal's exception is raised wherever the main thread is, library code included; a library whose
     clean-up then fails (OmegaConf's flag context, seen in tests) raises a new error in its place, chained to
@@ -61,7 +62,7 @@ def stopped_by(e: BaseException) -> Stopped | None:
             return e
         seen.add(id(e))
         e = e.__cause__ or e.__context__
-    return last
+    return last if last is not before else None
 
 
 def hold() -> None:

@@ -36,6 +36,7 @@ import mlflow  # noqa: E402
 from mlflow.entities import Metric, Param, Run, RunTag  # noqa: E402
 from mlflow.tracking import MlflowClient  # noqa: E402
 
+from hri_bench import signals  # noqa: E402
 from hri_bench.signals import hold, release, stopped_by  # noqa: E402
 from hri_bench.validation import ConfigError, check_writable_dir  # noqa: E402
 
@@ -232,6 +233,7 @@ def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str],
     all_tags = dict(tags)
     if parent:
         all_tags["mlflow.parentRunId"] = parent
+    earlier = signals.last  # a signal received before this trial began did not stop it
     hold()  # a signal while the run is created would leave it open for good: raised just below instead
     try:
         run = client.create_run(exp_id, run_name=name, tags=all_tags)
@@ -243,15 +245,15 @@ def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str],
         release()
         yield TrialLogger(client, run_id)
     except BaseException as e:
-        stop = stopped_by(e)  # the signal that stopped the trial, if one did (a library may have replaced its error)
+        if isinstance(e, SystemExit | KeyboardInterrupt):  # asked to stop (e.g. submitit requeueing a pre-empted job)
+            _close(client, run_id, "KILLED", {"error": f"{type(e).__name__}: {e}"[:5000], STOP_TAG: type(e).__name__})
+            raise
+        stop = stopped_by(e, before=earlier)  # the signal that stopped the trial (a library may have replaced its error)
         if stop is not None:
             _close(client, run_id, "KILLED", {"error": str(stop), STOP_TAG: stop.name})
             if stop is e:
                 raise
             raise stop from e
-        if isinstance(e, SystemExit | KeyboardInterrupt):  # asked to stop (e.g. submitit requeueing a pre-empted job)
-            _close(client, run_id, "KILLED", {"error": f"{type(e).__name__}: {e}"[:5000], STOP_TAG: type(e).__name__})
-            raise
         _close(client, run_id, "FAILED", {"error": f"{type(e).__name__}: {e}"[:5000]})
         raise
     hold()  # the trial is done: a signal now is raised once its run says FINISHED

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import logging
 import os
 import shutil
 import sqlite3
@@ -66,6 +67,8 @@ def cli_here(*args: str, cwd: Path, monkeypatch, capfd) -> subprocess.CompletedP
     monkeypatch.delenv("MLFLOW_TRACKING_URI")
     monkeypatch.setenv("MLFLOW_DISABLE_TELEMETRY", env["MLFLOW_DISABLE_TELEMETRY"])
     capfd.readouterr()
+    root = logging.getLogger()
+    level, handlers = root.level, list(root.handlers)
     code = 0
     try:
         hri_bench_cli()
@@ -73,6 +76,9 @@ def cli_here(*args: str, cwd: Path, monkeypatch, capfd) -> subprocess.CompletedP
         if isinstance(e.code, str):
             print(e.code, file=sys.stderr)
         code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+    finally:  # Hydra set the root logger up for its job (INFO, its own handlers): the next tests get theirs back
+        root.handlers[:] = handlers
+        root.setLevel(level)
     out = capfd.readouterr()
     return subprocess.CompletedProcess(["hri_bench", *args], code, out.out, out.err)
 

@@ -50,6 +50,7 @@ def test_a_kernel_is_compiled_once_then_loaded_from_the_cache(human, kernel_cach
     with kernels.compiled(True, kernel_cache):
         RewardKernels(human.reward, T).others(sit.x_R, u_R)  # compiled here or by the test above
         kernels._LOADED.clear()  # as in a new process
+        caplog.clear()
         with caplog.at_level(logging.INFO, logger="hri_bench.planning.kernels"):
             RewardKernels(human.reward, T).others(sit.x_R, u_R)
     assert not [r for r in caplog.records if "compiled kernel" in r.getMessage()]
