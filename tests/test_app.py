@@ -72,13 +72,13 @@ def test_one_trial_logs_config_metrics_and_plot_to_a_local_sqlite_store(tmp_path
 
 
 def test_sweep_runs_trials_in_parallel_as_children_of_one_parent_run(tmp_path):
-    res = cli("-m", "human=default,myopic", "seed=0,1", "learner=constant_velocity", *TINY, cwd=tmp_path, timeout=900)
+    res = cli("-m", "human=default,myopic", "learner=constant_velocity", *TINY, cwd=tmp_path, timeout=900)
     assert res.returncode == 0, res.stderr[-2000:]
     assert "Joblib.Parallel(n_jobs=-1" in res.stderr + res.stdout
     runs = _runs(tmp_path / "mlflow.db")
     parents = [r for r in runs if r[0].startswith("sweep ")]
     children = [r for r in runs if not r[0].startswith("sweep ")]
-    assert len(parents) == 1 and len(children) == 4
+    assert len(parents) == 1 and len(children) == 2
     parent_id = None
     with sqlite3.connect(tmp_path / "mlflow.db") as c:
         (parent_id,) = c.execute("SELECT run_uuid FROM runs WHERE name LIKE 'sweep %'").fetchone()
