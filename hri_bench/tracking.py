@@ -37,7 +37,6 @@ from mlflow.entities import Metric, Param, Run, RunTag  # noqa: E402
 from mlflow.tracking import MlflowClient  # noqa: E402
 
 from hri_bench import signals  # noqa: E402
-from hri_bench.signals import hold, release, stopped_by  # noqa: E402
 from hri_bench.validation import ConfigError, check_writable_dir  # noqa: E402
 
 if TYPE_CHECKING:
@@ -234,21 +233,21 @@ def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str],
     if parent:
         all_tags["mlflow.parentRunId"] = parent
     earlier = signals.last  # a signal received before this trial began did not stop it
-    hold()  # a signal while the run is created would leave it open for good: raised just below instead
+    signals.hold()  # a signal while the run is created would leave it open for good: raised just below instead
     try:
         run = client.create_run(exp_id, run_name=name, tags=all_tags)
     except BaseException:
-        release()
+        signals.release()
         raise
     run_id = run.info.run_id
     try:
-        release()
+        signals.release()
         yield TrialLogger(client, run_id)
     except BaseException as e:
         if isinstance(e, SystemExit | KeyboardInterrupt):  # asked to stop (e.g. submitit requeueing a pre-empted job)
             _close(client, run_id, "KILLED", {"error": f"{type(e).__name__}: {e}"[:5000], STOP_TAG: type(e).__name__})
             raise
-        stop = stopped_by(e, before=earlier)  # the signal that stopped the trial (a library may have replaced its error)
+        stop = signals.stopped_by(e, before=earlier)  # the signal that stopped it (a library may have replaced its error)
         if stop is not None:
             _close(client, run_id, "KILLED", {"error": str(stop), STOP_TAG: stop.name})
             if stop is e:
@@ -256,11 +255,11 @@ def trial_run(uri: str, experiment: str, name: str, tags: Mapping[str, str],
             raise stop from e
         _close(client, run_id, "FAILED", {"error": f"{type(e).__name__}: {e}"[:5000]})
         raise
-    hold()  # the trial is done: a signal now is raised once its run says FINISHED
+    signals.hold()  # the trial is done: a signal now is raised once its run says FINISHED
     try:
         client.set_terminated(run_id, status="FINISHED")
     finally:
-        release()
+        signals.release()
 
 
 def _close(client: MlflowClient, run_id: str, status: str, tags: Mapping[str, str]) -> None:

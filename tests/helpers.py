@@ -37,11 +37,17 @@ def empty_store() -> Path:
     return db
 
 
-def _prepared(args: tuple[str, ...], cwd: Path, fresh_store: bool) -> dict[str, str]:
-    """The subprocess environment; puts a copy of the empty store where the default `tracking.uri` points
-    (cwd/mlflow.db) unless the test wants MLflow to create it or names another store."""
-    if not fresh_store and not (cwd / "mlflow.db").exists() and not any(a.startswith("tracking.uri=") for a in args):
+def _store_for(args: tuple[str, ...], cwd: Path) -> None:
+    """A copy of the empty store where the default `tracking.uri` points (cwd/mlflow.db), unless ARGS name
+    another store or one is there already."""
+    if not (cwd / "mlflow.db").exists() and not any(a.startswith("tracking.uri=") for a in args):
         shutil.copy(empty_store(), cwd / "mlflow.db")
+
+
+def _prepared(args: tuple[str, ...], cwd: Path, fresh_store: bool) -> dict[str, str]:
+    """The subprocess environment, after `_store_for` unless the test wants MLflow to create the store."""
+    if not fresh_store:
+        _store_for(args, cwd)
     env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true"}
     env.pop("MLFLOW_TRACKING_URI", None)
     return env
@@ -60,12 +66,12 @@ def cli_here(*args: str, cwd: Path, monkeypatch, capfd) -> subprocess.CompletedP
     for sweeps with joblib workers (loky keeps them for the next sweep, in the directory of the first)."""
     from hri_bench.__main__ import cli as hri_bench_cli
 
-    env = _prepared(args, cwd, fresh_store=False)
+    _store_for(args, cwd)
     monkeypatch.chdir(cwd)
     monkeypatch.setattr(sys, "argv", ["hri_bench", *args])
     monkeypatch.setenv("MLFLOW_TRACKING_URI", "")  # recorded, so that what mlflow.set_tracking_uri sets is undone
     monkeypatch.delenv("MLFLOW_TRACKING_URI")
-    monkeypatch.setenv("MLFLOW_DISABLE_TELEMETRY", env["MLFLOW_DISABLE_TELEMETRY"])
+    monkeypatch.setenv("MLFLOW_DISABLE_TELEMETRY", "true")
     capfd.readouterr()
     root = logging.getLogger()
     level, handlers = root.level, list(root.handlers)

@@ -7,7 +7,6 @@ import os
 import signal
 import sqlite3
 import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -15,8 +14,6 @@ from pathlib import Path
 import pytest
 from helpers import cli, cli_background, cli_here, parents, trials, trials_so_far
 from test_sweeps import FAST
-
-from hri_bench.__main__ import cli as hri_bench_cli
 
 # A cheap trial, so that a value the checks let through would at least fail fast.
 CHEAP = ["learner=constant_velocity", "n_test_episodes=1", "scenario.episode_steps=2", "planner.starts=[warm]",
@@ -148,19 +145,6 @@ def _cleanup(tmp: Path) -> None:
         subprocess.run(["chattr", "-i", str(tmp / "readonly.db")], capture_output=True)
 
 
-def run_cli(args: list[str], cwd: Path, monkeypatch) -> int:
-    """`python -m hri_bench ARGS` in this process (a few tenths of a second instead of a new interpreter)."""
-    monkeypatch.chdir(cwd)
-    monkeypatch.setattr(sys, "argv", ["hri_bench", *args])
-    monkeypatch.setenv("MLFLOW_TRACKING_URI", "")  # recorded, so that what mlflow.set_tracking_uri sets is undone
-    monkeypatch.delenv("MLFLOW_TRACKING_URI")
-    try:
-        hri_bench_cli()
-    except SystemExit as e:
-        return int(e.code or 0)
-    return 0
-
-
 @pytest.mark.parametrize("overrides, message", BAD_INPUT, ids=[" ".join(o) for o, _ in BAD_INPUT])
 def test_bad_input_is_one_line_naming_the_key_and_no_run(tmp_path, monkeypatch, capfd, overrides, message):
     _prepare(tmp_path)
@@ -171,8 +155,8 @@ def test_bad_input_is_one_line_naming_the_key_and_no_run(tmp_path, monkeypatch, 
         if not any(a.startswith("tracking.uri=") for a in args):
             args.append(f"tracking.uri=sqlite:///{tmp_path}/mlflow.db")
         start = time.monotonic()
-        code = run_cli(args, tmp_path, monkeypatch)
-        err = capfd.readouterr().err
+        res = cli_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd)
+        code, err = res.returncode, res.stderr
     finally:
         _cleanup(tmp_path)
     lines = [ln for ln in err.splitlines() if ln.strip()]
@@ -185,9 +169,9 @@ def test_bad_input_is_one_line_naming_the_key_and_no_run(tmp_path, monkeypatch, 
 
 def test_a_trial_that_fails_at_run_time_is_one_line_and_a_failed_run(tmp_path, monkeypatch, capfd):
     # A weight that passes the checks (finite) but overflows the human's reward: its best response diverges.
-    code = run_cli([*CHEAP, "human.weights.progress=1e+300"], tmp_path, monkeypatch)
-    err = [ln for ln in capfd.readouterr().err.splitlines() if ln.strip()]
-    assert code == 1 and len(err) == 1
+    res = cli_here(*CHEAP, "human.weights.progress=1e+300", cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd)
+    err = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert res.returncode == 1 and len(err) == 1
     assert err[0].startswith("hri_bench: error: constant_velocity | default | n=0 | seed=0: PlannerDivergedError")
     with sqlite3.connect(tmp_path / "mlflow.db") as c:
         [(status, error)] = c.execute("SELECT r.status, t.value FROM runs r JOIN tags t ON t.run_uuid = r.run_uuid "
