@@ -25,9 +25,9 @@ import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from hri_bench.blackbox import train
 from hri_bench.data.dataset import Dataset
 from hri_bench.learners.base import TrialSetup
+from hri_bench.learners.blackbox import train
 from hri_bench.registry import LEARNERS
 from hri_bench.trial import build_setup
 

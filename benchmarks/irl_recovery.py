@@ -1,7 +1,7 @@
 """IRL parameter recovery from data of the default human: learned vs true weights, prediction, identifiability.
 
 For each training set (isolation only; isolation + n off-policy steps; off-policy only) the tom learner's fit
-is run (pre-train on isolation, then the union, hri_bench/learners/tom.py), and reported are:
+is run (pre-train on isolation, then the union, hri_bench/learners/tom/learner.py), and reported are:
 
 - learned shape weights next to the true ones, both normalised to the reference weight (progress = prior
   mean): best responses depend only on the direction of the weights; the rationality (overall scale) is
@@ -28,9 +28,9 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from hri_bench.irl import FeatureDerivatives, FitResult, LaplaceObjective, cut_segments, fit_weights
-from hri_bench.irl.model import tom_reward
 from hri_bench.irl.predict import prediction_error
 from hri_bench.learners.tom import ToM
+from hri_bench.learners.tom.model import tom_reward
 from hri_bench.trial import build_setup
 from hri_bench.world.dynamics import DTYPE
 

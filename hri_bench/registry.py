@@ -3,7 +3,8 @@
 Register with a decorator (``@register_human("name")`` / ``@register_learner("name")``), or from an outside
 package through the entry-point groups ``hri_bench.humans`` and ``hri_bench.learners`` (value:
 ``module:Class``). Built-ins are found by importing every module of the packages ``hri_bench.humans`` and
-``hri_bench.learners`` (except ``base``), so a new plugin is one new file.
+``hri_bench.learners`` and of their subpackages (a learner family such as ``learners/blackbox/``), except
+``base`` and private modules, so a new plugin is one new file.
 Every registered name needs a ``conf/<group>/<name>.yaml`` so Hydra can compose it.
 """
 
@@ -50,12 +51,12 @@ class Registry:
                 self.register(ep.name)(ep.load())
 
     def builtins(self) -> list[str]:
-        """Modules of the built-in package (one per plugin; `base` and private modules hold no plugin)."""
+        """Modules of the built-in package and its subpackages (`base` and private modules hold no plugin)."""
         if self.package is None:
             return []
         pkg = import_module(self.package)
-        return [f"{self.package}.{m.name}" for m in pkgutil.iter_modules(pkg.__path__)
-                if not m.name.startswith("_") and m.name != "base"]
+        return [m.name for m in pkgutil.walk_packages(pkg.__path__, prefix=f"{self.package}.")
+                if not m.ispkg and not m.name.rsplit(".", 1)[-1].startswith("_") and m.name.rsplit(".", 1)[-1] != "base"]
 
     def get(self, name: str) -> type:
         self._load()

@@ -7,7 +7,7 @@ import pytest
 import torch
 from helpers import composed
 
-from hri_bench.blackbox import Encoding, NetworkHumanModel, Predictor, Standardizer, TrainingConfig, split_budget, train
+from hri_bench.learners.blackbox import Encoding, NetworkHumanModel, Predictor, Standardizer, TrainingConfig, split_budget, train
 from hri_bench.data.collect import episodes_to_dataset
 from hri_bench.data.dataset import Dataset
 from hri_bench.planning.human_model import BestResponseModel, PlanContext

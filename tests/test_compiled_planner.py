@@ -6,9 +6,9 @@ from __future__ import annotations
 import pytest
 import torch
 
-from hri_bench.blackbox.encoding import Encoding
-from hri_bench.blackbox.model import NetworkHumanModel
-from hri_bench.blackbox.network import Predictor
+from hri_bench.learners.blackbox.encoding import Encoding
+from hri_bench.learners.blackbox.model import NetworkHumanModel
+from hri_bench.learners.blackbox.network import Predictor
 from hri_bench.planning import kernels
 from hri_bench.planning.human_model import PlanContext
 

@@ -23,7 +23,7 @@ from hri_bench.irl import (
     fit_weights,
 )
 from hri_bench.irl.errors import IRLDivergedError
-from hri_bench.irl.model import tom_reward
+from hri_bench.learners.tom.model import tom_reward
 from hri_bench.irl.predict import prediction_error
 from hri_bench.learners.tom import ToM, ToMSettings
 from hri_bench.planning.newton import value_grad_hessian

@@ -1,6 +1,6 @@
 # Model-free baseline (paper, "Model-Free Learning"): stable-baselines3 PPO with default hyperparameters on
 # the gymnasium env hri_bench/Merge-v0 (hri_bench/envs/), evaluated with the policy's mean action.
-# Budget: n_samples env steps (executed interaction steps, the shared x-axis); see hri_bench/learners/ppo.py.
+# Budget: n_samples env steps (executed interaction steps, the shared x-axis); see hri_bench/learners/ppo/learner.py.
 name: ppo
 policy: MlpPolicy
 n_envs: 32               # sub-envs of the batched vec env (one best-response solve for all of them per step)

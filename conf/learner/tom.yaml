@@ -2,7 +2,7 @@
 # locally optimal examples (Levine & Koltun 2012) over T-step segments of executed actions, pre-trained on
 # isolation data (data.isolation), then fitted on the union with n_samples off-policy steps (data.off_policy,
 # the same data as mb_off). Plans with the trial's nested planner against best responses under the learned
-# weights, with the default human's feature shapes and horizon T = planner.horizon (hri_bench/learners/tom.py).
+# weights, with the default human's feature shapes and horizon T = planner.horizon (hri_bench/learners/tom/learner.py).
 name: tom
 # Weights are learned as shape x rationality (hri_bench/irl/prior.py): the shape's `reference` weight is fixed
 # at its prior mean, the rationality (overall scale) is free, a Gaussian prior acts on the other shape weights.

@@ -36,8 +36,10 @@ log = logging.getLogger(__name__)
 
 PACKAGE = Path(__file__).resolve().parent.parent
 # The modules whose code a kernel can run (features, rewards, dynamics, the humans' reward terms, the
-# planner, the network): a change in any of them changes the key of every kernel.
-SOURCE_DIRS = ("world", "planning", "humans", "blackbox")
+# planner, the black-box network and its planner-facing model): a change in any of them changes the key of
+# every kernel. A directory counts with every .py file under it; the rest of learners/ never runs in a kernel.
+SOURCES = ("world", "planning", "humans", "learners/blackbox/encoding.py", "learners/blackbox/network.py",
+           "learners/blackbox/model.py")
 EXAMPLE_ROWS = 7  # batch size of the tracing examples: not 0 or 1, which the tracer would specialise on
 
 
@@ -77,12 +79,13 @@ _SOURCE_HASH: str | None = None
 
 
 def source_hash() -> str:
-    """Hash of the source files of SOURCE_DIRS (computed once per process)."""
+    """Hash of the source files of SOURCES (computed once per process)."""
     global _SOURCE_HASH
     if _SOURCE_HASH is None:
         h = hashlib.sha256()
-        for d in SOURCE_DIRS:
-            for path in sorted((PACKAGE / d).rglob("*.py")):
+        for src in SOURCES:
+            root = PACKAGE / src
+            for path in sorted(root.rglob("*.py")) if root.is_dir() else [root]:
                 h.update(str(path.relative_to(PACKAGE)).encode())
                 h.update(path.read_bytes())
         _SOURCE_HASH = h.hexdigest()[:16]

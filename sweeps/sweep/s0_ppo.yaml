@@ -1,7 +1,7 @@
 # @package _global_
 # Figure s0, model-free arm: PPO against the default human (paper: 4 runs per budget, "several orders of
 # magnitude" more data). Budgets are env steps, used in whole rollouts of 2048 (learner/ppo.yaml); largest
-# first, so that the long runs cache the smaller budgets' models on their way (hri_bench/learners/ppo.py).
+# first, so that the long runs cache the smaller budgets' models on their way (hri_bench/learners/ppo/learner.py).
 #   python -m hri_bench -m +sweep=s0_ppo [scale=paper]
 defaults:
   - /scale: smoke

@@ -32,8 +32,8 @@ from hri_bench.irl import (
     feature_derivatives,
     fit_weights,
 )
-from hri_bench.irl.model import tom_model, tom_reward
 from hri_bench.learners.base import TrainedLearner, TrialSetup, write_json
+from hri_bench.learners.tom.model import tom_model, tom_reward
 from hri_bench.registry import register_learner
 from hri_bench.robots import PlanningRobot, Robot
 from hri_bench.world.dynamics import DTYPE

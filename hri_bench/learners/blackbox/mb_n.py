@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from hri_bench.blackbox.iterative import IterativeLearner
 from hri_bench.data.dataset import Dataset
 from hri_bench.learners.base import TrialSetup
+from hri_bench.learners.blackbox.iterative import IterativeLearner
 from hri_bench.planning.human_model import HumanModel
 from hri_bench.registry import build_human, register_learner
 

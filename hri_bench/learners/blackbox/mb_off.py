@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from hri_bench.blackbox.learner import BlackBoxLearner
 from hri_bench.data.dataset import Dataset
+from hri_bench.learners.blackbox.learner import BlackBoxLearner
 from hri_bench.planning.human_model import HumanModel
 from hri_bench.registry import register_learner
 

@@ -11,9 +11,9 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 
-from hri_bench.blackbox.learner import BlackBoxLearner, _known
 from hri_bench.data.dataset import Dataset
 from hri_bench.learners.base import TrialSetup
+from hri_bench.learners.blackbox.learner import BlackBoxLearner, _known
 from hri_bench.planning.human_model import HumanModel
 
 

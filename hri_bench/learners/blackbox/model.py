@@ -12,7 +12,7 @@ from __future__ import annotations
 import torch
 from torch.nn import functional
 
-from hri_bench.blackbox.network import Predictor
+from hri_bench.learners.blackbox.network import Predictor
 from hri_bench.planning.human_model import HumanModel, PlanContext, Response
 from hri_bench.planning.kernels import Kernel
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import torch
 from tqdm.auto import tqdm
 
-from hri_bench.blackbox.network import Predictor, Standardizer
+from hri_bench.learners.blackbox.network import Predictor, Standardizer
 
 
 @dataclass(frozen=True)

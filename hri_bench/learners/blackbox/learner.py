@@ -26,13 +26,13 @@ from typing import Any
 
 import torch
 
-from hri_bench.blackbox.encoding import Encoding
-from hri_bench.blackbox.model import NetworkHumanModel
-from hri_bench.blackbox.network import Predictor, Standardizer
-from hri_bench.blackbox.training import TrainingConfig, loss, train
 from hri_bench.data.collect import generator
 from hri_bench.data.dataset import Dataset
 from hri_bench.learners.base import MODEL_SCHEMA, TrainedLearner, TrialSetup, write_json
+from hri_bench.learners.blackbox.encoding import Encoding
+from hri_bench.learners.blackbox.model import NetworkHumanModel
+from hri_bench.learners.blackbox.network import Predictor, Standardizer
+from hri_bench.learners.blackbox.training import TrainingConfig, loss, train
 from hri_bench.planning.human_model import HumanModel
 from hri_bench.robots import PlanningRobot, Robot
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import torch
 from torch import nn
 
-from hri_bench.blackbox.encoding import Encoding
+from hri_bench.learners.blackbox.encoding import Encoding
 from hri_bench.world.dynamics import DTYPE
 from hri_bench.world.scenario import Situation
 

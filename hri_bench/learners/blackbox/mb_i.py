@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from hri_bench.blackbox.iterative import IterativeLearner
 from hri_bench.data.dataset import Dataset
+from hri_bench.learners.blackbox.iterative import IterativeLearner
 from hri_bench.registry import register_learner
 
 
