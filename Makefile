@@ -10,7 +10,7 @@ SCALE     ?= smoke
 # Extra Hydra overrides for every sweep, e.g. OVERRIDES="hydra.launcher.n_jobs=8" or "learner=oracle".
 OVERRIDES ?=
 
-.PHONY: install demo figures test test-compiled test-cluster bench lint ui clean
+.PHONY: install demo figures test test-fast test-compiled test-cluster bench lint ui clean
 
 install: $(STAMP)
 
@@ -33,6 +33,10 @@ figures: install
 
 test: install
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile --durations=25   # two workers, one test file each at a time; the 25 slowest listed
+
+# The inner loop: everything but whole trials, sweeps and command lines (tests marked `e2e`).
+test-fast: install
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not e2e and not slow and not cluster and not compiled"
 
 # The compiled planner kernels against the eager ones (tests marked `compiled`): from a clean kernel cache each
 # of ~11 kernels compiles once (~1-2 CPU-min each), which does not fit in `make test`'s 10 minutes. CI runs both.

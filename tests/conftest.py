@@ -7,24 +7,18 @@ from pathlib import Path
 
 import pytest
 import torch
-from omegaconf import OmegaConf
+from helpers import load_conf
 
 from hri_bench.humans.default import DefaultHuman
 from hri_bench.planning.nested import NestedPlanner, PlannerConfig
 from hri_bench.world.scenario import Scenario
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
 # The suite runs the planner eager (conf/planner/nested.yaml reads this; subprocesses inherit it): compiling
 # its kernels from a clean cache takes minutes. tests/test_compiled_*.py test the compiled path itself: two cheap
 # tests of the kernel cache in `make test`, the kernels against the eager ones (marked `compiled`) in `make test-compiled`.
 os.environ["HRI_BENCH_COMPILE"] = "false"
 # Sweeps in tests resume from their own stores only, never from the study's committed export (results/).
 os.environ["HRI_BENCH_RESULTS"] = str(Path(__file__).resolve().parent / "no-export")
-
-
-def load_conf(group: str, name: str) -> dict:
-    """A config file of conf/<group>/<name>.yaml as a plain dict."""
-    return OmegaConf.to_container(OmegaConf.load(CONF / group / f"{name}.yaml"), resolve=True)
 
 
 @pytest.fixture(scope="session", autouse=True)

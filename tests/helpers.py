@@ -17,6 +17,29 @@ from omegaconf import OmegaConf
 
 ROOT = Path(__file__).resolve().parents[1]
 
+# Building blocks of the tests' tiny trials: each test file composes what it does not test from these.
+CHEAP_PLANNER = ["planner.starts=[warm]", "planner.outer_max_iter=5"]  # one start, at most 5 L-BFGS iterations
+NO_PLOTS = ["tracking.plot_episodes=0"]
+
+
+def short_test(episodes: int = 1, steps: int = 2) -> list[str]:
+    """`episodes` test episodes of `steps` steps each."""
+    return [f"n_test_episodes={episodes}", f"scenario.episode_steps={steps}"]
+
+
+def small_data(isolation: int = 20, episode_steps: int = 10) -> list[str]:
+    """`isolation` pre-training steps, data collected in episodes of `episode_steps`."""
+    return [f"data.isolation.n_samples={isolation}", f"data.episode_steps={episode_steps}"]
+
+
+# A sweep's trial of a few tenths of a second (one short episode, a capped planner): what is tested is the sweep.
+SWEEP_TRIAL = ["learner=constant_velocity", "n_samples=0", *short_test(1, 5), *CHEAP_PLANNER, *NO_PLOTS, "cache_dir=null"]
+
+
+def load_conf(group: str, name: str) -> dict:
+    """A config file of conf/<group>/<name>.yaml as a plain dict (no Hydra)."""
+    return OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / group / f"{name}.yaml"), resolve=True)
+
 
 def composed(*overrides: str, hydra: bool = False):
     """conf/config.yaml with Hydra `overrides`, resolved to a plain dict (with `hydra`: the DictConfig, Hydra's

@@ -6,16 +6,16 @@ import sqlite3
 from pathlib import Path
 
 import pytest
-from helpers import cli, cli_here, composed
+from helpers import CHEAP_PLANNER, cli, cli_here, composed, short_test
 
 from hri_bench.registry import HUMANS, LEARNERS
 from hri_bench.trial import run_trial
 
 # Tiny trials: two test episodes of 3 steps, a capped single-start planner (these test the app, not planning).
-TINY = ["n_test_episodes=2", "scenario.episode_steps=3", "tracking.plot_episodes=2", "planner.starts=[warm]",
-        "planner.outer_max_iter=5"]
+TINY = [*short_test(2, 3), "tracking.plot_episodes=2", *CHEAP_PLANNER]
 
 
+@pytest.mark.e2e
 def test_help_lists_the_config_groups(tmp_path, monkeypatch, capfd):
     out = cli_here("--help", cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd).stdout
     groups = out.split("== Config ==")[0]
@@ -27,17 +27,20 @@ def test_help_lists_the_config_groups(tmp_path, monkeypatch, capfd):
     assert "nested" in lines["planner"] and "merge" in lines["scenario"]
 
 
+@pytest.mark.e2e
 def test_cfg_job_prints_the_composed_config(tmp_path, monkeypatch, capfd):
     out = cli_here("--cfg", "job", "seed=7", cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd).stdout
     assert "seed: 7" in out and "n_test_episodes: 50" in out and "horizon: 5" in out
 
 
+@pytest.mark.e2e
 def test_unknown_human_gets_hydras_error_listing_the_options(tmp_path, monkeypatch, capfd):
     res = cli_here("human=nope", cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd)
     assert res.returncode != 0
     assert "Could not find 'human/nope'" in res.stderr and "default" in res.stderr
 
 
+@pytest.mark.e2e
 def test_same_seed_gives_the_identical_test_reward():
     cfg = composed("learner=oracle", *TINY)
     a, b = run_trial(cfg), run_trial(cfg)
@@ -52,6 +55,7 @@ def _runs(db: Path) -> list[tuple[str, str, str | None]]:
             "ON t.run_uuid = r.run_uuid AND t.key = 'mlflow.parentRunId' ORDER BY r.name").fetchall()
 
 
+@pytest.mark.e2e
 def test_one_trial_logs_config_metrics_and_plot_to_a_local_sqlite_store(tmp_path):
     res = cli("learner=constant_velocity", *TINY, cwd=tmp_path, fresh_store=True)  # MLflow creates the store
     assert res.returncode == 0, res.stderr
@@ -71,6 +75,7 @@ def test_one_trial_logs_config_metrics_and_plot_to_a_local_sqlite_store(tmp_path
     assert {"trajectories.png", "config.yaml", "episodes.json"} <= artifacts
 
 
+@pytest.mark.e2e
 def test_sweep_runs_trials_in_parallel_as_children_of_one_parent_run(tmp_path):
     res = cli("-m", "human=default,myopic", "learner=constant_velocity", *TINY, cwd=tmp_path, timeout=900)
     assert res.returncode == 0, res.stderr[-2000:]
@@ -85,6 +90,7 @@ def test_sweep_runs_trials_in_parallel_as_children_of_one_parent_run(tmp_path):
     assert all(status == "FINISHED" and parent == parent_id for _, status, parent in children)
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("override, message", [
     ("learner=nope", "Could not find 'learner/nope'"),
 ])

@@ -5,11 +5,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-from helpers import composed
+from helpers import CHEAP_PLANNER, composed, short_test, small_data
 
-from hri_bench.learners.blackbox import Encoding, NetworkHumanModel, Predictor, Standardizer, TrainingConfig, split_budget, train
 from hri_bench.data.collect import episodes_to_dataset
 from hri_bench.data.dataset import Dataset
+from hri_bench.learners.blackbox import (
+    Encoding,
+    NetworkHumanModel,
+    Predictor,
+    Standardizer,
+    TrainingConfig,
+    split_budget,
+    train,
+)
 from hri_bench.planning.human_model import BestResponseModel, PlanContext
 from hri_bench.robots import ConstantVelocityRobot
 from hri_bench.rollout import run_episodes
@@ -20,9 +28,8 @@ from hri_bench.world.scenario import Situation
 T, K = 5, 5
 # A tiny trial: 60 isolation steps, short collection episodes, 5 epochs, one test episode of 5 steps, a planner
 # capped at 5 L-BFGS and 10 Newton iterations (these test the learners and their data, not planning).
-TINY = ["data.isolation.n_samples=60", "data.episode_steps=15", "learner.training.pretrain_epochs=5",
-        "learner.training.epochs=5", "n_test_episodes=1", "scenario.episode_steps=5", "planner.starts=[warm]",
-        "planner.outer_max_iter=5", "planner.inner_max_iter=10"]
+TINY = [*small_data(60, 15), "learner.training.pretrain_epochs=5", "learner.training.epochs=5", *short_test(1, 5),
+        *CHEAP_PLANNER, "planner.inner_max_iter=10"]
 
 
 class WavingRobot(ConstantVelocityRobot):
@@ -215,6 +222,7 @@ def test_mb_off_fits_on_the_shared_off_policy_dataset(tmp_path):
     assert len(curves["pretrain_loss"]) == 6 and len(curves["fit0_loss"]) == 6 and curves["round_samples"] == [30.0]
 
 
+@pytest.mark.e2e
 def test_a_repeated_mb_i_trial_hits_the_cache_and_gives_the_identical_test_reward(tmp_path):
     """Two rounds of 6 steps, each 3 on-policy + 3 idealized; the second run loads the trained model."""
     cfg = composed("learner=mb_i", "n_samples=12", "learner.schedule.iterations=2", f"cache_dir={tmp_path}", *TINY)
@@ -230,6 +238,7 @@ def test_a_repeated_mb_i_trial_hits_the_cache_and_gives_the_identical_test_rewar
     assert first.curves["round_samples"] == [6.0, 6.0] and (first.model_dir / "model.pt").exists()
 
 
+@pytest.mark.e2e
 def test_black_box_learners_of_one_seed_share_one_cached_pretraining(tmp_path):
     """mb_on's pre-trained net is reused by mb_off (same isolation data, net and seed) without changing it."""
     alone = run_trial(composed("learner=mb_off", "n_samples=20", f"cache_dir={tmp_path / 'a'}", *TINY))

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from helpers import composed
+from helpers import CHEAP_PLANNER, NO_PLOTS, composed, short_test, small_data
 
 from hri_bench.cache import DONE, ArtifactCache, CacheError
 from hri_bench.integrity import check_manifest, file_lock
@@ -119,8 +119,7 @@ def test_without_a_cache_dir_every_call_builds(tmp_path):
 
 # --- each kind of entry a trial uses, corrupted: the rebuild gives the clean build's result ----------------
 
-FAST = ["n_test_episodes=1", "scenario.episode_steps=2", "planner.starts=[warm]", "planner.outer_max_iter=5",
-        "tracking.plot_episodes=0", "data.isolation.n_samples=20", "data.episode_steps=10"]
+FAST = [*short_test(1, 2), *CHEAP_PLANNER, *NO_PLOTS, *small_data()]
 TOM = ["learner=tom", "n_samples=10"]
 MB = ["learner=mb_off", "n_samples=10", "learner.training.pretrain_epochs=2", "learner.training.epochs=2"]
 PPO = ["learner=ppo", "learner.n_envs=4", "learner.rollout_steps=32", "+learner.ppo.batch_size=32",
@@ -147,6 +146,7 @@ def contents(path: Path) -> object:
                 v.tolist() if isinstance(v, torch.Tensor) else v) for k, v in saved.items()}
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("overrides, kind, file", [
     (TOM, "data", "data.npz"),                                  # tom's (and mb_off's) off-policy dataset (*)
     (TOM, "model", "weights.json"),                             # tom's IRL weights

@@ -8,7 +8,7 @@ import zipfile
 import numpy as np
 import pytest
 import torch
-from conftest import load_conf
+from helpers import load_conf
 
 from hri_bench.data.collect import Collector, generator
 from hri_bench.data.dataset import Dataset, DatasetError

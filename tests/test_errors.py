@@ -12,8 +12,8 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers import SWEEP_TRIAL as FAST
 from helpers import cli, cli_background, cli_here, parents, trials, trials_so_far
-from test_sweeps import FAST
 
 # A cheap trial, so that a value the checks let through would at least fail fast.
 CHEAP = ["learner=constant_velocity", "n_test_episodes=1", "scenario.episode_steps=2", "planner.starts=[warm]",
@@ -145,6 +145,7 @@ def _cleanup(tmp: Path) -> None:
         subprocess.run(["chattr", "-i", str(tmp / "readonly.db")], capture_output=True)
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("overrides, message", BAD_INPUT, ids=[" ".join(o) for o, _ in BAD_INPUT])
 def test_bad_input_is_one_line_naming_the_key_and_no_run(tmp_path, monkeypatch, capfd, overrides, message):
     _prepare(tmp_path)
@@ -167,6 +168,7 @@ def test_bad_input_is_one_line_naming_the_key_and_no_run(tmp_path, monkeypatch, 
     assert time.monotonic() - start < 20  # an unreachable server fails in seconds, not after minutes of retries
 
 
+@pytest.mark.e2e
 def test_a_trial_that_fails_at_run_time_is_one_line_and_a_failed_run(tmp_path, monkeypatch, capfd):
     # A weight that passes the checks (finite) but overflows the human's reward: its best response diverges.
     res = cli_here(*CHEAP, "human.weights.progress=1e+300", cwd=tmp_path, monkeypatch=monkeypatch, capfd=capfd)
@@ -190,6 +192,7 @@ SWEEP_CASES = [  # in joblib's worker processes (the error crosses back to the l
 ]
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("overrides, finished, words", SWEEP_CASES, ids=[" ".join(o[:-1]) for o, _, _ in SWEEP_CASES])
 def test_a_sweep_reports_each_bad_trial_in_one_line_without_a_traceback(tmp_path, monkeypatch, capfd, overrides,
                                                                        finished, words):
@@ -211,6 +214,7 @@ def test_a_sweep_reports_each_bad_trial_in_one_line_without_a_traceback(tmp_path
     assert parents(tmp_path / "mlflow.db")[-1][1] == "FAILED"
 
 
+@pytest.mark.e2e
 def test_a_sweep_on_an_unreachable_store_stops_at_once_in_one_line(tmp_path, monkeypatch, capfd):
     start = time.monotonic()
     res = cli_here("-m", *FAST, "seed=0,1", "tracking.uri=http://127.0.0.1:9", cwd=tmp_path, monkeypatch=monkeypatch,
@@ -303,6 +307,7 @@ def _stop_reasons(db: Path) -> dict[str, str]:
 SLOW = ["learner=oracle", "n_test_episodes=4", "planner.starts=[warm]", "tracking.plot_episodes=0", "cache_dir=null"]
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
 def test_a_signal_ends_a_single_trials_run_killed_with_the_reason(tmp_path, sig):
     proc = cli_background(*SLOW, cwd=tmp_path)
@@ -318,6 +323,7 @@ def test_a_signal_ends_a_single_trials_run_killed_with_the_reason(tmp_path, sig)
     assert "Traceback" not in log
 
 
+@pytest.mark.e2e
 def test_sigterm_ends_a_sweep_whose_trials_run_in_the_launching_process(tmp_path):
     """hydra.launcher.n_jobs=1: joblib runs the trials one after the other in the launcher itself. The signal
     stops the sweep, not only the trial under way (the next one used to start)."""
@@ -334,6 +340,7 @@ def test_sigterm_ends_a_sweep_whose_trials_run_in_the_launching_process(tmp_path
     assert "0 failed, 1 killed" in log
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("target", ["group", "launcher"])
 def test_sigterm_ends_a_sweep_and_its_running_trials_killed(tmp_path, target):
     """A scheduler signals the whole process group; `kill <pid>` only the launching process."""

@@ -38,6 +38,7 @@ def sorted_frame(frame: pd.DataFrame) -> pd.DataFrame:
     return frame.sort_values("run_id").reset_index(drop=True)[sorted(frame.columns)]
 
 
+@pytest.mark.e2e
 def test_an_export_is_compact_sorted_and_a_re_export_gives_no_diff(store, tmp_path):
     results = tmp_path / "results"
     assert export.main(["--tracking-uri", store, "--out", str(results)]) == 0
@@ -56,6 +57,7 @@ def test_an_export_is_compact_sorted_and_a_re_export_gives_no_diff(store, tmp_pa
     assert {p.relative_to(d).as_posix(): p.read_bytes() for p in d.rglob("*") if p.is_file()} == files
 
 
+@pytest.mark.e2e
 def test_the_figures_get_the_same_frame_from_the_store_and_from_the_export(store, tmp_path, monkeypatch):
     results = tmp_path / "results"
     export.main(["--tracking-uri", store, "--out", str(results)])
@@ -75,6 +77,7 @@ def test_the_figures_get_the_same_frame_from_the_store_and_from_the_export(store
                                   check_exact=False, rtol=1e-9, check_dtype=False)
 
 
+@pytest.mark.e2e
 def test_figures_are_drawn_from_the_export_on_a_machine_without_the_store(store, tmp_path, monkeypatch, capsys):
     results = tmp_path / "results"
     export.main(["--tracking-uri", store, "--out", str(results)])
@@ -109,6 +112,7 @@ def _log_trial(uri: str, parent: str, learner: str, seed: int, rewards: list[flo
         log.text(OmegaConf.to_yaml({"scenario": SCENARIO_CFG}), "config.yaml")
 
 
+@pytest.mark.e2e
 def test_a_sweep_continues_on_a_new_machine_from_the_export(store, tmp_path):
     from hri_bench import tracking
 

@@ -10,7 +10,7 @@ from itertools import pairwise
 import numpy as np
 import pytest
 import torch
-from helpers import composed
+from helpers import CHEAP_PLANNER, composed, short_test
 
 from analysis.mods import merge_left_controls, robot_cost_map
 from hri_bench.humans.closed_loop import PlanModel, RolloutModel
@@ -27,8 +27,8 @@ MODIFIED = ("obstructed_view", "lane_prediction", "myopic", "nonisotropic", "bou
             "blindspot_protective", "panicking", "aggressive")
 LEFT, MIDDLE = -0.13, 0.0  # lane centres
 GAPS = (0.05, 0.125, 0.2)  # the behaviour tests' starts: from alongside to clear of the robot
-TINY = ["n_test_episodes=1", "scenario.episode_steps=2", "planner.starts=[warm]", "planner.outer_max_iter=5",
-        "cache_dir=null"]  # end to end in a few seconds: one short episode, a capped planner
+# End to end in a few seconds: one short episode, a capped planner.
+TINY = [*short_test(1, 2), *CHEAP_PLANNER, "cache_dir=null"]
 
 
 @cache
@@ -290,6 +290,7 @@ EXACT = ["n_test_episodes=3", "scenario.episode_steps=4", "planner.outer_max_ite
          "cache_dir=null"]  # line searches and both starts at every step, capped; the slow test below runs whole episodes
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("name", ["default", *MODIFIED])
 def test_the_oracle_predicts_exactly_what_each_human_does(name):
     """The oracle's model is the human's own, with the human's own warm starts (planning/human_model.py): its
@@ -300,6 +301,7 @@ def test_the_oracle_predicts_exactly_what_each_human_does(name):
     assert res.summary["collisions"] == 0 and res.summary["offroad"] == 0
 
 
+@pytest.mark.e2e
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["default", *MODIFIED])
 def test_the_oracle_is_exact_over_whole_test_episodes(name):
@@ -316,6 +318,7 @@ LEARN = ["n_samples=12", "data.isolation.n_samples=30", "data.episode_steps=6"]
 MB = ["learner.schedule.iterations=2", "learner.training.pretrain_epochs=2", "learner.training.epochs=2"]
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("name, learner", [*((name, "tom") for name in MODIFIED), ("lane_prediction", "mb_i")])
 def test_learners_run_end_to_end_against_each_human(name, learner):
     res = run_trial(composed(f"learner={learner}", f"human={name}", *LEARN, *(MB if learner == "mb_i" else []), *TINY))

@@ -7,8 +7,7 @@ import math
 import numpy as np
 import pytest
 import torch
-from conftest import load_conf
-from helpers import composed
+from helpers import CHEAP_PLANNER, composed, load_conf, short_test, small_data
 
 from hri_bench.data.collect import Collector
 from hri_bench.data.dataset import Dataset
@@ -23,9 +22,9 @@ from hri_bench.irl import (
     fit_weights,
 )
 from hri_bench.irl.errors import IRLDivergedError
-from hri_bench.learners.tom.model import tom_reward
 from hri_bench.irl.predict import prediction_error
 from hri_bench.learners.tom import ToM, ToMSettings
+from hri_bench.learners.tom.model import tom_reward
 from hri_bench.planning.newton import value_grad_hessian
 from hri_bench.trial import build_setup, run_trial
 from hri_bench.world.dynamics import DTYPE
@@ -243,10 +242,10 @@ def test_bad_learner_config_gives_a_one_line_error(scenario, change, message):
 # --------------------------------------------------------------------------- the learner
 
 # Tiny trials: little data, one test episode of one step, a cheap planner (these test the learner, not planning).
-TINY = ["learner=tom", "n_samples=10", "data.isolation.n_samples=20", "data.episode_steps=10", "n_test_episodes=1",
-        "scenario.episode_steps=1", "planner.starts=[warm]", "planner.outer_max_iter=5"]
+TINY = ["learner=tom", "n_samples=10", *small_data(), *short_test(1, 1), *CHEAP_PLANNER]
 
 
+@pytest.mark.e2e
 def test_a_repeated_trial_reuses_the_cache_and_gives_the_identical_result(tmp_path):
     cfg = composed(*TINY, f"cache_dir={tmp_path}")
     first, second = run_trial(cfg), run_trial(cfg)

@@ -7,13 +7,13 @@ import json
 import numpy as np
 import pytest
 import torch
-from helpers import composed
+from helpers import NO_PLOTS, composed, short_test
 
 from hri_bench.learners.ppo import PPOSettings
 from hri_bench.trial import build_setup, run_trial
 
-TINY = ["learner=ppo", "n_test_episodes=2", "scenario.episode_steps=5", "learner.n_envs=4", "learner.rollout_steps=32",
-        "+learner.ppo.batch_size=32", "+learner.ppo.n_epochs=2", "tracking.plot_episodes=0"]
+TINY = ["learner=ppo", *short_test(2, 5), "learner.n_envs=4", "learner.rollout_steps=32", "+learner.ppo.batch_size=32",
+        "+learner.ppo.n_epochs=2", *NO_PLOTS]
 
 
 def tiny(tmp_path, *overrides: str) -> dict:
@@ -26,6 +26,7 @@ def parameters(model_dir) -> dict[str, torch.Tensor]:
     return PPO.load(model_dir / "model.zip", device="cpu").policy.state_dict()
 
 
+@pytest.mark.e2e
 def test_a_repeated_trial_loads_the_cached_model_and_gives_the_identical_result(tmp_path):
     cfg = tiny(tmp_path, "n_samples=64")
     first = run_trial(cfg)
@@ -39,6 +40,7 @@ def test_a_repeated_trial_loads_the_cached_model_and_gives_the_identical_result(
     assert first.curves["timesteps"] == [32.0, 64.0] and len(first.curves["return_mean"]) == 2
 
 
+@pytest.mark.e2e
 def test_a_budget_is_used_in_whole_rollouts_and_budgets_with_the_same_rollouts_share_the_model(tmp_path):
     a = run_trial(tiny(tmp_path, "n_samples=64"))
     b = run_trial(tiny(tmp_path, "n_samples=95"))  # 95 steps: still two rollouts of 32
@@ -46,6 +48,7 @@ def test_a_budget_is_used_in_whole_rollouts_and_budgets_with_the_same_rollouts_s
     assert b.summary["test_reward"] == a.summary["test_reward"]
 
 
+@pytest.mark.e2e
 def test_the_checkpoint_of_a_longer_run_is_the_model_of_the_shorter_budget(tmp_path):
     long = run_trial(tiny(tmp_path / "one_run", "n_samples=64", "learner.checkpoints=[32]"))
     served = run_trial(tiny(tmp_path / "one_run", "n_samples=32", "learner.checkpoints=[32]"))
@@ -58,6 +61,7 @@ def test_the_checkpoint_of_a_longer_run_is_the_model_of_the_shorter_budget(tmp_p
     assert served.curves == fresh.curves and served.curves["timesteps"] == [32.0]
 
 
+@pytest.mark.e2e
 def test_zero_samples_give_the_seeded_untrained_policy(tmp_path):
     cfg = tiny(tmp_path, "n_samples=0")
     result = run_trial(cfg)
@@ -117,6 +121,7 @@ def test_the_cache_key_ignores_what_does_not_change_the_model(tmp_path):
     assert np.isfinite(base["learner"]["env"]["catastrophe_penalty"])
 
 
+@pytest.mark.e2e
 @pytest.mark.slow
 def test_the_command_line_trains_once_and_a_repeated_trial_comes_from_the_cache(tmp_path):
     import sqlite3

@@ -19,6 +19,7 @@ def trial(learner: str):
     return run_trial(OmegaConf.to_container(cfg, resolve=True))
 
 
+@pytest.mark.e2e
 @pytest.mark.slow
 def test_oracle_merges_in_front_by_influence_and_the_baseline_does_not():
     """Oracle: mostly ends ahead of the human in the left lane, the human slowing; no crash, offroad or

@@ -11,15 +11,13 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import ROOT, cli, cli_background, cli_here, composed, parents, trials, trials_so_far
+from helpers import ROOT, SWEEP_TRIAL, cli, cli_background, cli_here, composed, parents, trials, trials_so_far
 from omegaconf import OmegaConf
 
 from hri_bench.resume import trial_hash
 
 SWEEPS = sorted(p.stem for p in (ROOT / "sweeps" / "sweep").glob("*.yaml"))
-# Trials of a few tenths of a second each (one short episode, a capped planner): what is tested is the sweep.
-FAST = ["learner=constant_velocity", "n_samples=0", "n_test_episodes=1", "scenario.episode_steps=5",
-        "planner.starts=[warm]", "planner.outer_max_iter=5", "tracking.plot_episodes=0", "cache_dir=null"]
+FAST = SWEEP_TRIAL
 
 
 @pytest.fixture(autouse=True)
@@ -97,6 +95,7 @@ def test_trial_hash_ignores_what_changes_no_result():
 
 # --- running sweeps -----------------------------------------------------------------------------------------
 
+@pytest.mark.e2e
 def test_a_killed_sweep_resumes_without_rerunning_finished_trials(tmp_path, monkeypatch, capfd):
     db = tmp_path / "mlflow.db"
     args = ["-m", *FAST, "seed=range(4)", "hydra.launcher.n_jobs=1"]  # one at a time: a kill always lands mid-sweep
@@ -125,6 +124,7 @@ def test_a_killed_sweep_resumes_without_rerunning_finished_trials(tmp_path, monk
     assert f"{4 - len(done)} trials finished, {len(done)} skipped" in res.stderr
 
 
+@pytest.mark.e2e
 def test_a_sweep_continues_on_a_new_machine_from_the_committed_export(tmp_path, monkeypatch, capfd):
     from analysis import export
 
@@ -145,6 +145,7 @@ def test_a_sweep_continues_on_a_new_machine_from_the_committed_export(tmp_path, 
     assert parents(new / "mlflow.db")[-1][1] == "FINISHED"
 
 
+@pytest.mark.e2e
 def test_failing_trials_are_reported_and_do_not_stop_the_others(tmp_path, monkeypatch, capfd):
     # Two ways a trial fails at run time: a weight that passes validation (finite) but overflows the human's
     # reward, so that its best response diverges; and a bad value, which in a sweep fails only its own trial.
@@ -166,6 +167,7 @@ def test_failing_trials_are_reported_and_do_not_stop_the_others(tmp_path, monkey
     assert parents(db)[-1][1] == "FAILED"
 
 
+@pytest.mark.e2e
 @pytest.mark.slow
 def test_submitit_local_launcher_runs_a_sweep(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_submitit_launcher", reason="pip install -e '.[slurm]'")
