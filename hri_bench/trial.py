@@ -19,7 +19,7 @@ from hri_bench.planning import kernels
 from hri_bench.planning.nested import NestedPlanner, PlannerConfig
 from hri_bench.registry import LEARNERS, build_human
 from hri_bench.rollout import Episodes, run_episodes
-from hri_bench.validation import validate
+from hri_bench.validation import known_keys, validate
 from hri_bench.world.scenario import Scenario
 
 if TYPE_CHECKING:  # mlflow is imported by tracking only where a run is logged
@@ -48,10 +48,7 @@ def run_name(cfg: Mapping) -> str:
 
 def planner_config(cfg: Mapping) -> PlannerConfig:
     """PlannerConfig from the `planner` group; unknown keys are an error naming them."""
-    known = {f.name for f in fields(PlannerConfig)}
-    unknown = sorted(set(cfg) - known)
-    if unknown:
-        raise ValueError(f"planner: unknown key(s) {unknown}; known: {', '.join(sorted(known))}")
+    known_keys(cfg, {f.name for f in fields(PlannerConfig)}, "planner")
     p = dict(cfg)
     p["starts"] = tuple(p["starts"])
     return PlannerConfig(**p)

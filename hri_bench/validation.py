@@ -142,6 +142,14 @@ def feature_params() -> Check:
     return check
 
 
+def known_keys(cfg: Mapping, known: set[str] | frozenset[str], where: str,
+               error: type[ValueError] = ConfigError) -> None:
+    """Every key of the section `where` is one of `known`; else `error` naming the unknown ones and the known."""
+    unknown = sorted(set(cfg) - set(known))
+    if unknown:
+        raise error(f"{where}: unknown key(s) {unknown}; known: {', '.join(sorted(known))}")
+
+
 def at(cfg: Mapping, path: str) -> Any:
     """The value at a dotted key path, MISSING if absent (a non-mapping on the way is a ConfigError)."""
     node: Any = cfg

@@ -32,6 +32,7 @@ import torch
 from hri_bench.envs.encoding import Encoding
 from hri_bench.humans.base import HumanSimulator
 from hri_bench.rollout import step
+from hri_bench.validation import known_keys
 from hri_bench.world.dynamics import shift
 from hri_bench.world.scenario import Scenario, Situation
 
@@ -54,10 +55,7 @@ class EnvConfig:
     def from_config(cfg: Mapping[str, Any] | None, horizon: int) -> EnvConfig:
         """From the `env` mapping of the learner config; unknown keys are an error naming them."""
         cfg = dict(cfg or {})
-        known = {"catastrophe_penalty", "position_scale", "action_scale"}
-        unknown = sorted(set(cfg) - known)
-        if unknown:
-            raise ValueError(f"learner.env: unknown key(s) {unknown}; known: {', '.join(sorted(known))}")
+        known_keys(cfg, {"catastrophe_penalty", "position_scale", "action_scale"}, "learner.env")
         if "action_scale" in cfg:
             scale = cfg["action_scale"]
             if not isinstance(scale, list | tuple) or not all(isinstance(v, int | float) for v in scale):

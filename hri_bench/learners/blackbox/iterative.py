@@ -13,8 +13,9 @@ from collections.abc import Mapping, Sequence
 
 from hri_bench.data.dataset import Dataset
 from hri_bench.learners.base import TrialSetup
-from hri_bench.learners.blackbox.learner import BlackBoxLearner, _known
+from hri_bench.learners.blackbox.learner import BlackBoxLearner
 from hri_bench.planning.human_model import HumanModel
+from hri_bench.validation import known_keys
 
 
 def split_budget(n: int, fractions: Sequence[float]) -> list[int]:
@@ -40,7 +41,7 @@ class IterativeLearner(BlackBoxLearner):
     def __init__(self, cfg: Mapping, setup: TrialSetup) -> None:
         super().__init__(cfg, setup)
         sched = cfg["schedule"]
-        _known(sched, {"iterations", "fractions"} | ({"mix"} if self.extra_source else set()), "learner.schedule")
+        known_keys(sched, {"iterations", "fractions"} | ({"mix"} if self.extra_source else set()), "learner.schedule")
         it = sched["iterations"]
         if not isinstance(it, int) or isinstance(it, bool) or it < 1:
             raise ValueError(f"learner.schedule.iterations must be an integer >= 1, got {it!r}")

@@ -35,6 +35,7 @@ from hri_bench.learners.blackbox.network import Predictor, Standardizer
 from hri_bench.learners.blackbox.training import TrainingConfig, loss, train
 from hri_bench.planning.human_model import HumanModel
 from hri_bench.robots import PlanningRobot, Robot
+from hri_bench.validation import known_keys
 
 
 def _hidden(widths: object) -> list[int]:
@@ -44,19 +45,13 @@ def _hidden(widths: object) -> list[int]:
     return list(widths)
 
 
-def _known(cfg: Mapping, known: set[str], where: str) -> None:
-    unknown = sorted(set(cfg) - known)
-    if unknown:
-        raise ValueError(f"{where}: unknown key(s) {unknown}; known: {', '.join(sorted(known))}")
-
-
 class BlackBoxLearner(TrainedLearner):
     """An MLP human model u_H = f(H_R, H_H, x_R, x_H, u_R), planned through by the trial's nested planner."""
 
     def __init__(self, cfg: Mapping, setup: TrialSetup) -> None:
         super().__init__(cfg, setup)
         net = cfg["network"]
-        _known(net, {"hidden", "history"}, "learner.network")
+        known_keys(net, {"hidden", "history"}, "learner.network")
         history = net["history"]
         if not isinstance(history, int) or isinstance(history, bool):
             raise ValueError(f"learner.network.history must be an integer >= 0, got {history!r}")

@@ -20,6 +20,7 @@ import torch
 from tqdm.auto import tqdm
 
 from hri_bench.learners.blackbox.network import Predictor, Standardizer
+from hri_bench.validation import known_keys
 
 
 @dataclass(frozen=True)
@@ -56,10 +57,7 @@ class TrainingConfig:
 
     @staticmethod
     def from_config(cfg: Mapping) -> TrainingConfig:
-        known = set(TrainingConfig.__dataclass_fields__)
-        unknown = sorted(set(cfg) - known)
-        if unknown:
-            raise ValueError(f"learner.training: unknown key(s) {unknown}; known: {', '.join(sorted(known))}")
+        known_keys(cfg, set(TrainingConfig.__dataclass_fields__), "learner.training")
         return TrainingConfig(**dict(cfg))
 
 

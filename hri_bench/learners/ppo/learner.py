@@ -45,6 +45,7 @@ from hri_bench.envs.world import make_human
 from hri_bench.learners.base import TrainedLearner, TrialSetup, write_json
 from hri_bench.registry import register_learner
 from hri_bench.robots import Robot
+from hri_bench.validation import known_keys
 from hri_bench.world.dynamics import Dynamics
 from hri_bench.world.scenario import Situation
 
@@ -67,10 +68,7 @@ class PPOSettings:
 
     @staticmethod
     def from_config(cfg: Mapping[str, Any], horizon: int) -> PPOSettings:
-        known = {"name", "policy", "n_envs", "rollout_steps", "ppo", "checkpoints", "env"}
-        unknown = sorted(set(cfg) - known)
-        if unknown:
-            raise ValueError(f"learner (ppo): unknown key(s) {unknown}; known: {', '.join(sorted(known))}")
+        known_keys(cfg, {"name", "policy", "n_envs", "rollout_steps", "ppo", "checkpoints", "env"}, "learner (ppo)")
         for key in ("n_envs", "rollout_steps"):
             v = cfg.get(key, 1)
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:

@@ -36,6 +36,7 @@ from hri_bench.learners.base import TrainedLearner, TrialSetup, write_json
 from hri_bench.learners.tom.model import tom_model, tom_reward
 from hri_bench.registry import register_learner
 from hri_bench.robots import PlanningRobot, Robot
+from hri_bench.validation import known_keys
 from hri_bench.world.dynamics import DTYPE
 from hri_bench.world.scenario import Scenario
 
@@ -55,9 +56,7 @@ class ToMSettings:
 
     @staticmethod
     def from_config(cfg: Mapping, scenario: Scenario) -> ToMSettings:
-        unknown = sorted(set(cfg) - KEYS)
-        if unknown:
-            raise IRLError(f"learner tom: unknown key(s) {unknown}; known: {', '.join(sorted(KEYS))}")
+        known_keys(cfg, KEYS, "learner tom", IRLError)
         if not isinstance(cfg["prior_mean"], Mapping):
             raise IRLError(f"learner.prior_mean must be a mapping feature: number, got {cfg['prior_mean']!r}")
         mean = scenario.unbounded(dict(cfg["prior_mean"]))  # control -> effort where the scenario has no bounds
