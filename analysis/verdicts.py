@@ -86,6 +86,8 @@ FINDINGS = {
     "6": "ToM is robust to the modified humans",
     "7": "ToM transfers better",
     "U": "Without control bounds the s0 ordering holds",
+    # Ablations (sweeps/sweep/ablation_*.yaml): what the paper's explanation of a finding predicts.
+    "S": "Ablation, planner starts: Finding 1's mechanism (a single warm start)",
 }
 SIMMODS = ("obstructed_view", "lane_prediction", "myopic", "nonisotropic", "bounded_controls", "blindspot_protective",
            "panicking")
@@ -132,6 +134,19 @@ def _comparisons() -> list[Comparison]:
                    Arm("mb_i", 0, sweep="s0_unbounded")),
         Comparison("U", "MB-I gets up to the ToM performance", Arm("mb_i", M, sweep="s0_unbounded"),
                    Arm("tom", M, sweep="s0_unbounded"), "equivalence"),
+    ]
+    # Planner starts: s0's trials are the warm+left arm (same seeds and test episodes), ablation_starts the
+    # single warm start. The paper's explanation of Finding 1 (a black box with near-zero plan gradients lets
+    # the human pass) predicts that without the steer-left start the black box loses and ToM does not.
+    one = "ablation_starts"
+    c += [
+        Comparison("S", "with a single warm start, ToM starts higher at 0 samples", Arm("tom", 0, sweep=one),
+                   Arm("mb_off", 0, sweep=one)),
+        Comparison("S", "the black box at 0 samples needs the steer-left start", Arm("mb_off", 0),
+                   Arm("mb_off", 0, sweep=one)),
+        Comparison("S", "ToM at 0 samples does not need it", Arm("tom", 0), Arm("tom", 0, sweep=one), "equivalence"),
+        Comparison("S", "with a single warm start, ToM stays ahead of MB-OFF with data", Arm("tom", M, sweep=one),
+                   Arm("mb_off", M, sweep=one)),
     ]
     return c
 
