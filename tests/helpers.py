@@ -17,6 +17,9 @@ from omegaconf import OmegaConf
 
 ROOT = Path(__file__).resolve().parents[1]
 
+MODIFIED_HUMANS = ("obstructed_view", "lane_prediction", "myopic", "nonisotropic", "bounded_controls",
+                   "blindspot_protective", "panicking", "aggressive")  # the paper's eight modifications
+
 # Building blocks of the tests' tiny trials: each test file composes what it does not test from these.
 CHEAP_PLANNER = ["planner.starts=[warm]", "planner.outer_max_iter=5"]  # one start, at most 5 L-BFGS iterations
 NO_PLOTS = ["tracking.plot_episodes=0"]

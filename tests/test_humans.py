@@ -1,16 +1,16 @@
 """The eight modified human simulators: each shows its defining deviation from the default human in the
-same situation, has a true model the oracle plans against, and runs end to end."""
+same situation and has a true model the oracle plans against (end to end: test_humans_end_to_end.py)."""
 
 from __future__ import annotations
 
 import math
 from functools import cache
-from itertools import pairwise
 
 import numpy as np
 import pytest
 import torch
-from helpers import CHEAP_PLANNER, composed, short_test
+from helpers import MODIFIED_HUMANS as MODIFIED
+from helpers import composed
 
 from analysis.mods import merge_left_controls, robot_cost_map
 from hri_bench.humans.closed_loop import PlanModel, RolloutModel
@@ -19,16 +19,12 @@ from hri_bench.planning.human_model import BestResponseModel, PlanContext
 from hri_bench.registry import HUMANS
 from hri_bench.robots import ConstantVelocityRobot, ReplayRobot
 from hri_bench.rollout import Episodes, run_episodes
-from hri_bench.trial import build_setup, run_trial
+from hri_bench.trial import build_setup
 from hri_bench.world.dynamics import DTYPE
 from hri_bench.world.scenario import Situation
 
-MODIFIED = ("obstructed_view", "lane_prediction", "myopic", "nonisotropic", "bounded_controls",
-            "blindspot_protective", "panicking", "aggressive")
 LEFT, MIDDLE = -0.13, 0.0  # lane centres
 GAPS = (0.05, 0.125, 0.2)  # the behaviour tests' starts: from alongside to clear of the robot
-# End to end in a few seconds: one short episode, a capped planner.
-TINY = [*short_test(1, 2), *CHEAP_PLANNER, "cache_dir=null"]
 
 
 @cache
@@ -283,54 +279,7 @@ def test_cost_contours_are_where_each_human_says():
     assert blind[0, 0] < -40 and plain[0, 0] > -1  # robot in the human's blind spot
 
 
-# --------------------------------------------------------------------------- end to end and errors
-
-
-EXACT = ["n_test_episodes=3", "scenario.episode_steps=4", "planner.outer_max_iter=5", "planner.extra_start_max_iter=2",
-         "cache_dir=null"]  # line searches and both starts at every step, capped; the slow test below runs whole episodes
-
-
-@pytest.mark.e2e
-@pytest.mark.parametrize("name", ["default", *MODIFIED])
-def test_the_oracle_predicts_exactly_what_each_human_does(name):
-    """The oracle's model is the human's own, with the human's own warm starts (planning/human_model.py): its
-    predicted first human control equals the executed one at every step of 3 test episodes (multi-start planner)."""
-    res = run_trial(composed("learner=oracle", f"human={name}", *EXACT))
-    assert res.summary["prediction_error"] <= 1e-6
-    assert res.summary["human_unconverged_rate"] == 0.0  # the ground-truth human's own solves, counted
-    assert res.summary["collisions"] == 0 and res.summary["offroad"] == 0
-
-
-@pytest.mark.e2e
-@pytest.mark.slow
-@pytest.mark.parametrize("name", ["default", *MODIFIED])
-def test_the_oracle_is_exact_over_whole_test_episodes(name):
-    res = run_trial(composed("learner=oracle", f"human={name}", "n_test_episodes=3", "cache_dir=null"))
-    assert res.summary["prediction_error"] <= 1e-6
-
-
-# tom and mb_i learn from a little data of the modified human itself (mb_i's idealized half from its oracle).
-# tom against every human (IRL fits the default features to each one's data); mb_i against lane_prediction,
-# whose true model (for the idealized half) is a plan model, not a best response: the oracle test above plans
-# through every human's true model (best response, plan or rollout) already, and the network learns from any
-# human's data alike.
-LEARN = ["n_samples=12", "data.isolation.n_samples=30", "data.episode_steps=6"]
-MB = ["learner.schedule.iterations=2", "learner.training.pretrain_epochs=2", "learner.training.epochs=2"]
-
-
-@pytest.mark.e2e
-@pytest.mark.parametrize("name, learner", [*((name, "tom") for name in MODIFIED), ("lane_prediction", "mb_i")])
-def test_learners_run_end_to_end_against_each_human(name, learner):
-    res = run_trial(composed(f"learner={learner}", f"human={name}", *LEARN, *(MB if learner == "mb_i" else []), *TINY))
-    s = res.summary
-    assert math.isfinite(s["test_reward"]) and s["collisions"] == s["human_unconverged_rate"] == 0
-    if learner == "tom":  # IRL fitted the default human's features to this human's data: converged, uphill, moved
-        objective = res.curves["irl_objective"]
-        assert s["learned.irl.converged"] == 1 and all(b >= a - 1e-9 for a, b in pairwise(objective))
-        weights = [k.removeprefix("learned.weight.") for k in s if k.startswith("learned.weight.")]
-        assert weights and any(s[f"learned.weight.{w}"] != s[f"learned.pretrain.weight.{w}"] for w in weights)
-    else:
-        assert res.curves["round_samples"] == [6.0, 6.0]
+# --------------------------------------------------------------------------- errors
 
 
 @pytest.mark.parametrize("override, message", [

@@ -216,8 +216,8 @@ def test_ascent_direction_for_definite_and_indefinite_hessians():
 
 @pytest.fixture(scope="module")
 def warm_planner(make_planner):
-    """A single-start planner capped at 10 L-BFGS iterations: what these tests check holds at any iteration."""
-    return make_planner(starts=("warm",), outer_max_iter=10)
+    """A single-start planner capped at 5 L-BFGS iterations: what these tests check holds at any iteration."""
+    return make_planner(starts=("warm",), outer_max_iter=5)
 
 
 @pytest.fixture(scope="module")
@@ -248,7 +248,7 @@ def test_plan_result_shapes_and_prediction(scenario, human, batch_plan):
 
 
 def test_batch_plans_equal_one_at_a_time_plans(human, warm_planner, batch_plan):
-    """Batch members do not interact: planning each situation alone gives the same plans (the same 10
+    """Batch members do not interact: planning each situation alone gives the same plans (the same 5
     L-BFGS iterations, alone or in the batch)."""
     sit, res = batch_plan
     for i in range(sit.batch):
