@@ -92,7 +92,7 @@ def main() -> None:
     torch.set_num_threads(1)
     learner = make_learner(args.overrides)
     s, st = learner.setup, learner.settings
-    n_iso = args.iso if args.iso is not None else int(s.cfg["data"]["isolation"]["n_samples"])
+    n_iso = args.iso if args.iso is not None else s.settings.data.isolation_samples
     T, names, ref = s.planner.cfg.horizon, st.prior.names, st.prior.ref
     c = s.collector
     t0 = time.process_time()

@@ -94,11 +94,10 @@ def main(cfg: DictConfig) -> float:
 def single_trial(resolved: dict[str, Any]) -> float:
     """Every check before any work (exit 2 with one line), then the trial as one MLflow run."""
     from hri_bench.trial import build_setup, run_name
-    from hri_bench.validation import ConfigError, check_cache_dir, validate
+    from hri_bench.validation import ConfigError, check_cache_dir
 
     try:
-        validate(resolved)
-        setup = build_setup(resolved)
+        setup = build_setup(resolved)  # checks the config once (TrialSettings), then builds the world
         check_cache_dir(resolved["cache_dir"])
     except CONFIG_ERRORS as e:
         _fail(_message(e), 2)
@@ -132,7 +131,7 @@ def sweep_trial(resolved: dict[str, Any]) -> float:
     from hri_bench import tracking
     from hri_bench.resume import exported_trials, trial_hash
     from hri_bench.trial import build_setup, run_name, run_trial
-    from hri_bench.validation import check_cache_dir, validate
+    from hri_bench.validation import check_cache_dir
 
     resolved["progress"] = False  # parallel workers' bars would interleave; joblib prints Done k of N
     track = resolved["tracking"]
@@ -156,8 +155,7 @@ def sweep_trial(resolved: dict[str, Any]) -> float:
             tracking.note_trial(uri, parent, key, log.run_id)
             log.params(tracking.flatten(resolved))
             log.text(OmegaConf.to_yaml(OmegaConf.create(resolved)), "config.yaml")
-            validate(resolved)  # in a sweep a bad value fails its own trial, recorded as a FAILED run
-            setup = build_setup(resolved)
+            setup = build_setup(resolved)  # in a sweep a bad value fails its own trial, recorded as a FAILED run
             check_cache_dir(resolved["cache_dir"])
             result = run_trial(resolved, log, setup)
     except Stopped as e:  # the run is KILLED

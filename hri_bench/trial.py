@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -16,10 +16,10 @@ from hri_bench.cache import ArtifactCache
 from hri_bench.evaluation import outcome_measures, summarize
 from hri_bench.learners.base import TrialSetup
 from hri_bench.planning import kernels
-from hri_bench.planning.nested import NestedPlanner, PlannerConfig
+from hri_bench.planning.nested import NestedPlanner
 from hri_bench.registry import LEARNERS, build_human
 from hri_bench.rollout import Episodes, run_episodes
-from hri_bench.validation import known_keys, validate
+from hri_bench.settings import HumanSettings, TrialSettings
 from hri_bench.world.scenario import Scenario
 
 if TYPE_CHECKING:  # mlflow is imported by tracking only where a run is logged
@@ -46,47 +46,38 @@ def run_name(cfg: Mapping) -> str:
     return name if scenario == "merge" else f"{name} | {scenario}"
 
 
-def planner_config(cfg: Mapping) -> PlannerConfig:
-    """PlannerConfig from the `planner` group; unknown keys are an error naming them."""
-    known_keys(cfg, {f.name for f in fields(PlannerConfig)}, "planner")
-    p = dict(cfg)
-    p["starts"] = tuple(p["starts"])
-    return PlannerConfig(**p)
-
-
 def build_setup(cfg: Mapping) -> TrialSetup:
-    """World, planner and ground-truth human of a trial (all config errors surface here, before work)."""
-    validate(cfg)
-    scenario = Scenario.from_config(cfg["scenario"])
-    pcfg = planner_config(cfg["planner"])
+    """World, planner and ground-truth human of a trial (all config errors surface here, before work): the
+    config is checked once into TrialSettings, and every object is built from those."""
+    settings = TrialSettings.from_config(cfg)
+    scenario = Scenario.from_config(settings.scenario)
+    pcfg = settings.planner
     planner = NestedPlanner(scenario, pcfg)
-    cache_dir = cfg.get("cache_dir")
-    kernels.configure(pcfg.compile, None if cache_dir is None else Path(cache_dir) / "kernels")
+    kernels.configure(pcfg.compile, None if settings.cache_dir is None else settings.cache_dir / "kernels")
 
-    def make_human(hcfg: Mapping):
-        return build_human(scenario, hcfg, pcfg.inner_tol, pcfg.inner_max_iter)
+    def make_human(human: HumanSettings):
+        return build_human(scenario, human.config, pcfg.inner_tol, pcfg.inner_max_iter)
 
-    human = make_human(cfg["human"])
-    train_human = make_human(cfg["train_human"]) if cfg.get("train_human") else None
-    cache = ArtifactCache(cfg.get("cache_dir"))
-    setup = TrialSetup(scenario, planner, human, int(cfg["n_samples"]), int(cfg["seed"]), cfg=cfg, cache=cache,
-                       progress=bool(cfg.get("progress")), train_human=train_human)
-    setup.learner = LEARNERS.get(cfg["learner"]["name"])(cfg["learner"], setup)  # its config errors surface here too
+    train_human = make_human(settings.train_human) if settings.train_human is not None else None
+    setup = TrialSetup(settings, scenario, planner, make_human(settings.human), ArtifactCache(settings.cache_dir),
+                       train_human=train_human)
+    setup.learner = LEARNERS.get(settings.learner_name)(settings.learner, setup)  # its config errors surface here too
     return setup
 
 
 def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None, setup: TrialSetup | None = None) -> TrialResult:
     """Fit the learner named in cfg and evaluate it on the fixed test episodes."""
     t0 = time.perf_counter()
-    torch.set_num_threads(int(cfg["torch_threads"]))
     setup = setup or build_setup(cfg)
-    learner = setup.learner or LEARNERS.get(cfg["learner"]["name"])(cfg["learner"], setup)
+    s = setup.settings
+    torch.set_num_threads(s.torch_threads)
+    learner = setup.learner or LEARNERS.get(s.learner_name)(s.learner, setup)
     torch.manual_seed(setup.seed)
     np.random.seed(setup.seed)
     robot = learner.fit()
     t_fit = time.perf_counter() - t0
-    start = setup.scenario.test_starts(int(cfg["n_test_episodes"]))
-    episodes = run_episodes(setup.scenario, robot, setup.human, start, progress=bool(cfg.get("progress")))
+    start = setup.scenario.test_starts(s.n_test_episodes)
+    episodes = run_episodes(setup.scenario, robot, setup.human, start, progress=s.progress)
     measures = outcome_measures(setup.scenario, episodes)
     summary = summarize(measures)
     wall = time.perf_counter() - t0
@@ -100,11 +91,11 @@ def run_trial(cfg: Mapping, log: tracking.TrialLogger | None = None, setup: Tria
         summary["model_from_cache"] = float(learner.from_cache)
     result = TrialResult(summary, measures, episodes, wall, learner.curves(), learner.artifact_dir())
     if log is not None:
-        log_result(log, cfg, setup.scenario, result)
+        log_result(log, cfg, setup, result)
     return result
 
 
-def log_result(log: tracking.TrialLogger, cfg: Mapping, scenario: Scenario, result: TrialResult) -> None:
+def log_result(log: tracking.TrialLogger, cfg: Mapping, setup: TrialSetup, result: TrialResult) -> None:
     """Metrics, per-episode series, the per-episode table and a trajectory plot."""
     log.metrics(result.summary)
     m = result.measures
@@ -116,11 +107,11 @@ def log_result(log: tracking.TrialLogger, cfg: Mapping, scenario: Scenario, resu
     table = {k: v.astype(float).tolist() for k, v in m.items()}
     log.dict(table, "episodes.json")
     log.npz(dataclasses.asdict(result.episodes), "trajectories.npz")
-    n_plot = int(cfg["tracking"].get("plot_episodes", 6))
+    n_plot = setup.settings.plot_episodes
     if n_plot > 0:
         from hri_bench.plotting import plot_episodes, spread  # matplotlib: ~1 CPU-s to import, only when plotting
 
-        fig = plot_episodes(scenario, result.episodes, spread(len(m["reward"]), n_plot), title=run_name(cfg))
+        fig = plot_episodes(setup.scenario, result.episodes, spread(len(m["reward"]), n_plot), title=run_name(cfg))
         log.figure(fig, "trajectories.png")
         import matplotlib.pyplot as plt
 

@@ -4,7 +4,8 @@
 the world, planner and learner (`trial.build_setup`) checks what only those objects know (feature names,
 planner options, a learner's own keys). `check_cache_dir` checks that the artifact cache can be written;
 `tracking.check_store` does the same for the MLflow store. The checks are small reusable functions
-(`integer`, `number`, `mapping`, ...) so that a typed config layer can take them over as they are.
+(`integer`, `number`, `mapping`, `known_keys`, ...), shared by every section's own checks;
+`settings.TrialSettings.from_config` runs `validate` once and types the result.
 """
 
 from __future__ import annotations

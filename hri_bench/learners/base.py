@@ -23,6 +23,7 @@ from hri_bench.data.dataset import SCHEMA_VERSION, Dataset
 from hri_bench.humans.base import HumanSimulator
 from hri_bench.planning.nested import NestedPlanner
 from hri_bench.robots import Robot
+from hri_bench.settings import TrialSettings
 from hri_bench.world.scenario import Scenario
 
 MODEL_SCHEMA = 1  # bump when a learner's saved format changes: old cache entries are then not found
@@ -30,24 +31,33 @@ MODEL_SCHEMA = 1  # bump when a learner's saved format changes: old cache entrie
 
 @dataclass
 class TrialSetup:
-    """What a learner may use: the task, the planner, the ground-truth human (for data), budget and seed.
+    """What a learner may use: the trial's checked settings and the objects built from them (the task, the
+    planner, the ground-truth human, the cache).
 
-    `cfg` is the full resolved trial config (learners take their cache specs from it). `human` is the
-    ground truth the robot is tested against; `train_human` (config key of the same name; default: the
-    same human) is the one whose data the learner trains on, so a transfer trial tests a model trained
-    against another human without retraining. `collector` gathers data from `train_human`.
+    `human` is the ground truth the robot is tested against; `train_human` (config key of the same name;
+    default: the same human) is the one whose data the learner trains on, so a transfer trial tests a model
+    trained against another human without retraining. `collector` gathers data from `train_human`.
     """
 
+    settings: TrialSettings
     scenario: Scenario
     planner: NestedPlanner
     human: HumanSimulator
-    n_samples: int
-    seed: int
-    cfg: Mapping[str, Any] = field(default_factory=dict)
     cache: ArtifactCache = field(default_factory=lambda: ArtifactCache(None))
-    progress: bool = False
     train_human: HumanSimulator | None = None
     learner: Learner | None = None  # built (and its config checked) by trial.build_setup
+
+    @property
+    def n_samples(self) -> int:
+        return self.settings.n_samples
+
+    @property
+    def seed(self) -> int:
+        return self.settings.seed
+
+    @property
+    def progress(self) -> bool:
+        return self.settings.progress
 
     @property
     def data_human(self) -> HumanSimulator:
@@ -55,30 +65,28 @@ class TrialSetup:
         return self.train_human if self.train_human is not None else self.human
 
     @property
-    def data_human_cfg(self) -> Mapping[str, Any]:
-        return self.cfg.get("train_human") or self.cfg["human"]
-
-    @property
     def collector(self) -> Collector:
-        return Collector(self.scenario, self.data_human, self.planner, self.cfg["data"], self.seed, self.progress)
+        return Collector(self.scenario, self.data_human, self.planner, self.settings.data.config, self.seed,
+                         self.progress)
 
     def dataset(self, name: str, n: int, build: Callable[[], Dataset], **depends: Any) -> Dataset:
         """A dataset from the cache, or `build()` saved there: keyed by world, human, data config, name, n, seed.
 
-        Pass what else determines the data in `depends` (e.g. planner=cfg["planner"] for planning collectors).
-        Not the learner: isolation data is shared by every learner that pre-trains on it.
+        Pass what else determines the data in `depends` (e.g. planner=settings.planner_config for planning
+        collectors). Not the learner: isolation data is shared by every learner that pre-trains on it.
         """
-        c = self.cfg
-        spec = {"schema": SCHEMA_VERSION, "scenario": c["scenario"], "human": self.data_human_cfg, "data": c["data"],
+        s = self.settings
+        spec = {"schema": SCHEMA_VERSION, "scenario": s.scenario, "human": s.data_human.config, "data": s.data.config,
                 "name": name, "n": int(n), "seed": self.seed, **depends}
         return self.cache.get_or_build("data", spec, lambda out: build().save(out / "data.npz"),
                                        load=lambda path: Dataset.load(path / "data.npz"))
 
     def base_spec(self) -> dict[str, Any]:
         """The config that determines any trained artifact of this trial (not tracking or test settings)."""
-        c = self.cfg
-        return {"schema": MODEL_SCHEMA, "scenario": c["scenario"], "human": self.data_human_cfg, "planner": c["planner"],
-                "data": c["data"], "learner": c["learner"], "n_samples": self.n_samples, "seed": self.seed}
+        s = self.settings
+        return {"schema": MODEL_SCHEMA, "scenario": s.scenario, "human": s.data_human.config,
+                "planner": s.planner_config, "data": s.data.config, "learner": s.learner, "n_samples": self.n_samples,
+                "seed": self.seed}
 
 
 class Learner(ABC):

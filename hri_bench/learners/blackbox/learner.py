@@ -72,7 +72,7 @@ class BlackBoxLearner(TrainedLearner):
     def isolation(self) -> Dataset:
         """The pre-training data: the human alone (cached, shared with every learner that pre-trains on it)."""
         s = self.setup
-        n_iso = int(s.cfg["data"]["isolation"]["n_samples"])
+        n_iso = s.settings.data.isolation_samples
         return s.dataset("isolation", n_iso, lambda: s.collector.isolation(n_iso))
 
     def _generator(self, *tags: object) -> torch.Generator:
@@ -94,10 +94,10 @@ class BlackBoxLearner(TrainedLearner):
         Not the learner's name, schedule or fine-tuning settings, so mb_off, mb_on, mb_i and mb_n trials of
         one seed (at any n_samples) share one cached pre-training (it is deterministic under the seed).
         """
-        s, c = self.setup, self.setup.cfg
+        s = self.setup.settings
         fields = {k: v for k, v in dataclasses.asdict(self.training).items()
                   if k not in ("epochs", "init", "mix_isolation")}
-        return {"schema": MODEL_SCHEMA, "scenario": c["scenario"], "human": s.data_human_cfg, "data": c["data"],
+        return {"schema": MODEL_SCHEMA, "scenario": s.scenario, "human": s.data_human.config, "data": s.data.config,
                 "history": self.encoding.history, "horizon": self.encoding.horizon, "hidden": self.hidden,
                 "pretraining": fields, "seed": s.seed}
 

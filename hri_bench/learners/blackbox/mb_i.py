@@ -15,4 +15,4 @@ class MbI(IterativeLearner):
 
     def extra(self, k: int, n: int) -> Dataset:
         s = self.setup
-        return s.dataset("idealized", n, lambda: s.collector.idealized(n, tag=k), planner=s.cfg["planner"], tag=k)
+        return s.dataset("idealized", n, lambda: s.collector.idealized(n, tag=k), planner=s.settings.planner_config, tag=k)

@@ -37,4 +37,4 @@ class MbN(IterativeLearner):
     def extra(self, k: int, n: int) -> Dataset:
         s = self.setup
         return s.dataset("unmodified", n, lambda: s.collector.unmodified(self.unmodified_model(), n, tag=k),
-                         planner=s.cfg["planner"], unmodified=self.cfg["unmodified"], tag=k)
+                         planner=s.settings.planner_config, unmodified=self.cfg["unmodified"], tag=k)

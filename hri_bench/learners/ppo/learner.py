@@ -41,9 +41,8 @@ from tqdm.auto import tqdm
 from hri_bench.envs.core import EnvConfig
 from hri_bench.envs.encoding import Encoding
 from hri_bench.envs.vec_env import MergeVecEnv
-from hri_bench.envs.world import make_human
 from hri_bench.learners.base import TrainedLearner, TrialSetup, write_json
-from hri_bench.registry import register_learner
+from hri_bench.registry import build_human, register_learner
 from hri_bench.robots import Robot
 from hri_bench.validation import known_keys
 from hri_bench.world.dynamics import Dynamics
@@ -211,7 +210,8 @@ class PPOLearner(TrainedLearner):
     def make_env(self) -> MergeVecEnv:
         """The training env: its human is the one the model is trained (and cached) against, `train_human`."""
         s = self.setup
-        human = make_human({**s.cfg, "human": s.data_human_cfg}, s.scenario)
+        p = s.planner.cfg
+        human = build_human(s.scenario, s.settings.data_human.config, p.inner_tol, p.inner_max_iter)
         return MergeVecEnv(self.settings.n_envs, s.scenario, human, self.settings.env)
 
     def make_model(self, env: MergeVecEnv) -> PPO:

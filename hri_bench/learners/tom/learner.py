@@ -101,7 +101,7 @@ class ToM(TrainedLearner):
     def datasets(self) -> tuple[Dataset, Dataset | None]:
         """The shared isolation data and the trial's off-policy data (None without a budget)."""
         s = self.setup
-        n_iso, n = int(s.cfg["data"]["isolation"]["n_samples"]), s.n_samples
+        n_iso, n = s.settings.data.isolation_samples, s.n_samples
         iso = s.dataset("isolation", n_iso, lambda: s.collector.isolation(n_iso))
         off = s.dataset("off_policy", n, lambda: s.collector.off_policy(n)) if n > 0 else None
         return iso, off
