@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import functools
 import logging
 import os
@@ -46,10 +47,21 @@ def load_conf(group: str, name: str) -> dict:
 
 def composed(*overrides: str, hydra: bool = False):
     """conf/config.yaml with Hydra `overrides`, resolved to a plain dict (with `hydra`: the DictConfig, Hydra's
-    own config included)."""
+    own config included). Each distinct plain config is composed once per test process; callers get a copy."""
+    if not hydra:
+        return copy.deepcopy(_composed(overrides, tuple(os.environ.get(v) for v in CONF_ENV)))
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("config", overrides=list(overrides), return_hydra_config=hydra)
-        return cfg if hydra else OmegaConf.to_container(cfg, resolve=True)
+        return compose("config", overrides=list(overrides), return_hydra_config=True)
+
+
+CONF_ENV = ("HRI_BENCH_COMPILE", "HRI_BENCH_RESULTS", "HRI_BENCH_SWEEPS", "SLURM_CPUS_PER_TASK")  # what conf/ reads
+
+
+@functools.cache
+def _composed(overrides: tuple[str, ...], env: tuple[str | None, ...]) -> dict:
+    """The plain config of `overrides` under the values `env` of CONF_ENV (part of the key)."""
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        return OmegaConf.to_container(compose("config", overrides=list(overrides)), resolve=True)
 
 
 @functools.cache
