@@ -194,7 +194,7 @@ def test_mb_n_plans_with_the_default_humans_model_whatever_the_trial_human():
 @pytest.mark.parametrize("override, message", [
     ("learner.schedule.iterations=0", "learner.schedule.iterations must be an integer >= 1"),
     ("learner.schedule.fractions=[0.5,0.2]", "learner.schedule.fractions must be null or 5 numbers"),
-    ("learner.schedule.mix=1.5", "learner.schedule.mix must be a number in [0, 1]"),
+    ("learner.schedule.mix=1.5", "learner.schedule.mix must be a finite number in [0, 1]"),
     ("learner.training.init=random", "learner.training.init must be 'pretrained' or 'previous'"),
     ("learner.network.hidden=[]", "learner.network.hidden must be a non-empty list of positive integers"),
     ("learner.training.lr=0", "learner.training.lr must be a finite number > 0"),

@@ -115,7 +115,7 @@ BAD_INPUT = [
     (["learner=mb_off", "learner.training.init=bogus"], "learner.training.init must be 'pretrained' or 'previous'"),
     (["learner=mb_on", "learner.schedule.iterations=0"], "learner.schedule.iterations must be an integer >= 1, got 0"),
     (["learner=mb_on", "learner.schedule.fractions=[0.5]"], "learner.schedule.fractions must be null or 5 numbers"),
-    (["learner=mb_i", "learner.schedule.mix=2"], "learner.schedule.mix must be a number in [0, 1], got 2"),
+    (["learner=mb_i", "learner.schedule.mix=2"], "learner.schedule.mix must be a finite number in [0, 1], got 2"),
     (["learner=ppo", "learner.policy=Foo"], "learner.policy: unknown policy 'Foo'; known: CnnPolicy, MlpPolicy"),
     (["learner=ppo", "learner.n_envs=0"], "learner.n_envs must be an integer >= 1, got 0"),
     (["learner=ppo", "learner.rollout_steps=3"], "learner.rollout_steps (3) must be >= 2 and a multiple of learner.n_envs"),

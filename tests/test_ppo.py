@@ -98,7 +98,7 @@ def test_the_robot_acts_with_the_policys_mean_action_extrapolated_at_constant_ve
     ("learner.rollout_steps=30", "learner.rollout_steps (30) must be >= 2 and a multiple of learner.n_envs (4)"),
     ("learner.n_envs=0", "learner.n_envs must be an integer >= 1"),
     ("+learner.bogus=1", "learner (ppo): unknown key(s) ['bogus']"),
-    ("learner.checkpoints=[-5]", "learner.checkpoints must be integers >= 0"),
+    ("learner.checkpoints=[-5]", "learner.checkpoints (each a budget) must be an integer >= 0"),
 ])
 def test_bad_ppo_settings_give_a_one_line_error_naming_them(tmp_path, override, message):
     cfg = tiny(tmp_path, override)

@@ -15,7 +15,7 @@ from hri_bench.data.dataset import Dataset
 from hri_bench.learners.base import TrialSetup
 from hri_bench.learners.blackbox.learner import BlackBoxLearner
 from hri_bench.planning.human_model import HumanModel
-from hri_bench.validation import known_keys
+from hri_bench.validation import integer, known_keys, number
 
 
 def split_budget(n: int, fractions: Sequence[float]) -> list[int]:
@@ -43,8 +43,7 @@ class IterativeLearner(BlackBoxLearner):
         sched = cfg["schedule"]
         known_keys(sched, {"iterations", "fractions"} | ({"mix"} if self.extra_source else set()), "learner.schedule")
         it = sched["iterations"]
-        if not isinstance(it, int) or isinstance(it, bool) or it < 1:
-            raise ValueError(f"learner.schedule.iterations must be an integer >= 1, got {it!r}")
+        integer(1)("learner.schedule.iterations", it)
         fr = sched.get("fractions")
         if fr is None:
             fr = [1.0] * it  # equal shares (split_budget normalises)
@@ -54,8 +53,7 @@ class IterativeLearner(BlackBoxLearner):
             raise ValueError(f"learner.schedule.fractions must be null or {it} numbers >= 0 summing to 1, got {fr!r}")
         self.fractions = [float(f) for f in fr]
         mix = sched.get("mix", 0.0)
-        if not isinstance(mix, int | float) or isinstance(mix, bool) or not 0.0 <= mix <= 1.0:
-            raise ValueError(f"learner.schedule.mix must be a number in [0, 1], got {mix!r}")
+        number(0, 1)("learner.schedule.mix", mix)
         self.mix = float(mix)
 
     def budgets(self) -> list[int]:

@@ -35,7 +35,7 @@ from hri_bench.learners.blackbox.network import Predictor, Standardizer
 from hri_bench.learners.blackbox.training import TrainingConfig, loss, train
 from hri_bench.planning.human_model import HumanModel
 from hri_bench.robots import PlanningRobot, Robot
-from hri_bench.validation import known_keys
+from hri_bench.validation import integer, known_keys
 
 
 def _hidden(widths: object) -> list[int]:
@@ -53,8 +53,7 @@ class BlackBoxLearner(TrainedLearner):
         net = cfg["network"]
         known_keys(net, {"hidden", "history"}, "learner.network")
         history = net["history"]
-        if not isinstance(history, int) or isinstance(history, bool):
-            raise ValueError(f"learner.network.history must be an integer >= 0, got {history!r}")
+        integer(0)("learner.network.history", history)
         self.encoding = Encoding(history, setup.planner.cfg.horizon)
         self.hidden = _hidden(net["hidden"])
         self.training = TrainingConfig.from_config(cfg["training"])

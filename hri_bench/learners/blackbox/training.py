@@ -12,7 +12,6 @@ seed and a tag, so the same config gives the same weights.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -20,7 +19,7 @@ import torch
 from tqdm.auto import tqdm
 
 from hri_bench.learners.blackbox.network import Predictor, Standardizer
-from hri_bench.validation import known_keys
+from hri_bench.validation import boolean, integer, known_keys, number
 
 
 @dataclass(frozen=True)
@@ -39,19 +38,13 @@ class TrainingConfig:
 
     def __post_init__(self) -> None:
         for name in ("lr", "min_std"):
-            v = getattr(self, name)
-            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
-                raise ValueError(f"learner.training.{name} must be a finite number > 0, got {v!r}")
+            number(above=0)(f"learner.training.{name}", getattr(self, name))
         if not (isinstance(self.lr_final, int | float) and 0 <= self.lr_final <= self.lr):
             raise ValueError(f"learner.training.lr_final must be a number in [0, lr={self.lr}], got {self.lr_final!r}")
-        if not (isinstance(self.weight_decay, int | float) and math.isfinite(self.weight_decay) and self.weight_decay >= 0):
-            raise ValueError(f"learner.training.weight_decay must be a finite number >= 0, got {self.weight_decay!r}")
+        number(0)("learner.training.weight_decay", self.weight_decay)
         for name, low in (("batch_size", 1), ("pretrain_epochs", 0), ("epochs", 0)):
-            v = getattr(self, name)
-            if not isinstance(v, int) or isinstance(v, bool) or v < low:
-                raise ValueError(f"learner.training.{name} must be an integer >= {low}, got {v!r}")
-        if not isinstance(self.mix_isolation, bool):
-            raise ValueError(f"learner.training.mix_isolation must be true or false, got {self.mix_isolation!r}")
+            integer(low)(f"learner.training.{name}", getattr(self, name))
+        boolean()("learner.training.mix_isolation", self.mix_isolation)
         if self.init not in ("pretrained", "previous"):
             raise ValueError(f"learner.training.init must be 'pretrained' or 'previous', got {self.init!r}")
 

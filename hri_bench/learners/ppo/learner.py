@@ -44,7 +44,7 @@ from hri_bench.envs.vec_env import MergeVecEnv
 from hri_bench.learners.base import TrainedLearner, TrialSetup, write_json
 from hri_bench.registry import build_human, register_learner
 from hri_bench.robots import Robot
-from hri_bench.validation import known_keys
+from hri_bench.validation import integer, known_keys
 from hri_bench.world.dynamics import Dynamics
 from hri_bench.world.scenario import Situation
 
@@ -69,9 +69,7 @@ class PPOSettings:
     def from_config(cfg: Mapping[str, Any], horizon: int) -> PPOSettings:
         known_keys(cfg, {"name", "policy", "n_envs", "rollout_steps", "ppo", "checkpoints", "env"}, "learner (ppo)")
         for key in ("n_envs", "rollout_steps"):
-            v = cfg.get(key, 1)
-            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
-                raise ValueError(f"learner.{key} must be an integer >= 1, got {v!r}")
+            integer(1)(f"learner.{key}", cfg.get(key, 1))
         n_envs, rollout = int(cfg.get("n_envs", 32)), int(cfg.get("rollout_steps", 2048))
         if rollout % n_envs or rollout < 2:
             raise ValueError(f"learner.rollout_steps ({rollout}) must be >= 2 and a multiple of learner.n_envs ({n_envs})")
@@ -92,8 +90,7 @@ class PPOSettings:
             raise ValueError(f"learner.checkpoints must be a list of integers >= 0 (budgets), got {cfg['checkpoints']!r}")
         checkpoints = list(cfg.get("checkpoints") or [])
         for c in checkpoints:
-            if not isinstance(c, int) or isinstance(c, bool) or c < 0:
-                raise ValueError(f"learner.checkpoints must be integers >= 0 (budgets), got {c!r}")
+            integer(0)("learner.checkpoints (each a budget)", c)
         return PPOSettings(str(cfg.get("policy", "MlpPolicy")), n_envs, rollout, ppo, tuple(sorted(set(checkpoints))),
                            EnvConfig.from_config(cfg.get("env"), horizon))
 

@@ -15,7 +15,6 @@ Saved: `weights.json` (shape weights the robot plans with, rationality, pre-trai
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,7 +35,7 @@ from hri_bench.learners.base import TrainedLearner, TrialSetup, write_json
 from hri_bench.learners.tom.model import tom_model, tom_reward
 from hri_bench.registry import register_learner
 from hri_bench.robots import PlanningRobot, Robot
-from hri_bench.validation import known_keys
+from hri_bench.validation import integer, known_keys, number
 from hri_bench.world.dynamics import DTYPE
 from hri_bench.world.scenario import Scenario
 
@@ -68,11 +67,9 @@ class ToMSettings:
         except (IRLError, ValueError, TypeError) as e:
             raise IRLError(f"learner (tom) prior_mean / prior_std / reference: {e}") from None
         stride, chunk, reg = cfg["segment_stride"], cfg["derivative_chunk"], cfg["hessian_reg"]
-        for key, v in (("segment_stride", stride), ("derivative_chunk", chunk)):
-            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
-                raise IRLError(f"learner tom: {key} must be an integer >= 1, got {v!r}")
-        if not isinstance(reg, int | float) or isinstance(reg, bool) or not (math.isfinite(reg) and reg >= 0):
-            raise IRLError(f"learner tom: hessian_reg must be a finite number >= 0, got {reg!r}")
+        integer(1)("learner.segment_stride", stride)
+        integer(1)("learner.derivative_chunk", chunk)
+        number(0)("learner.hessian_reg", reg)
         opt = dict(cfg["optimiser"])
         known = set(IRLConfig.__dataclass_fields__)
         if set(opt) - known:
