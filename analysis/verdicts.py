@@ -147,6 +147,9 @@ def _comparisons() -> list[Comparison]:
         Comparison("S", "ToM at 0 samples does not need it", Arm("tom", 0), Arm("tom", 0, sweep=one), "equivalence"),
         Comparison("S", "with a single warm start, ToM stays ahead of MB-OFF with data", Arm("tom", M, sweep=one),
                    Arm("mb_off", M, sweep=one)),
+        # not a prediction of the explanation: Finding 2 under the paper-like single-start planner
+        Comparison("S", "(Finding 2 with a single warm start) ToM's reward improves with off-policy data",
+                   Arm("tom", M, sweep=one), Arm("tom", 0, sweep=one)),
     ]
     return c
 
