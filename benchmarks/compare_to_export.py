@@ -36,7 +36,8 @@ def store_trials(uri: str) -> list[dict]:
             tags = dict(c.execute("SELECT key, value FROM tags WHERE run_uuid = ?", (run,)).fetchall())
             if "trial_hash" not in tags:
                 continue
-            (reward,) = c.execute("SELECT value FROM metrics WHERE run_uuid = ? AND key = 'test_reward'", (run,)).fetchone()
+            (reward,) = c.execute("SELECT value FROM metrics WHERE run_uuid = ? AND key = 'test_reward'",
+                                  (run,)).fetchone()
             episodes = json.loads((Path(art.removeprefix("file://")) / "episodes.json").read_text())
             out.append({"tags": tags, "test_reward": reward, "episodes": episodes})
     return out
@@ -60,9 +61,10 @@ def main(argv: list[str] | None = None) -> int:
             continue
         before = episodes[episodes["trial_hash"] == sel["trial_hash"].iloc[0]].sort_values("episode")
         after = np.asarray(t["episodes"]["reward"])
-        same = bool((before["merged_front"].to_numpy().astype(bool) == np.asarray(t["episodes"]["merged_front"], bool)).all())
-        print(f"{key[0]} | {key[1]} | n={key[2]} | seed={key[3]}: test_reward export {float(sel['test_reward'].iloc[0]):.10g}"
-              f" store {t['test_reward']:.10g}; max |episode difference| "
+        front = np.asarray(t["episodes"]["merged_front"], bool)
+        same = bool((before["merged_front"].to_numpy().astype(bool) == front).all())
+        print(f"{key[0]} | {key[1]} | n={key[2]} | seed={key[3]}: test_reward export "
+              f"{float(sel['test_reward'].iloc[0]):.10g} store {t['test_reward']:.10g}; max |episode difference| "
               f"{np.abs(before['reward'].to_numpy() - after).max():.1e}; outcomes {'equal' if same else 'DIFFER'}")
     return 0
 
