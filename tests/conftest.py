@@ -14,8 +14,8 @@ from hri_bench.planning.nested import NestedPlanner, PlannerConfig
 from hri_bench.world.scenario import Scenario
 
 # The suite runs the planner eager (conf/planner/nested.yaml reads this; subprocesses inherit it): compiling
-# its kernels from a clean cache takes minutes. tests/test_compiled_*.py test the compiled path itself: two cheap
-# tests of the kernel cache in `make test`, the kernels against the eager ones (marked `compiled`) in `make test-compiled`.
+# its kernels from a clean cache takes minutes. tests/test_compiled_*.py test the compiled path itself (marked
+# `compiled`, in `make test-compiled`): the kernels against the eager ones, and the kernel cache.
 os.environ["HRI_BENCH_COMPILE"] = "false"
 # Sweeps in tests resume from their own stores only, never from the study's committed export (results/).
 os.environ["HRI_BENCH_RESULTS"] = str(Path(__file__).resolve().parent / "no-export")

@@ -2,8 +2,9 @@
 
 The compiled-path tests share one kernel cache per test session (tests/conftest.py `kernel_cache`), so each
 kernel compiles once even across xdist workers; they are split over three files (this one, the Hessian and
-the planner's) so that two workers compile at once. The cache tests here compile one small kernel and run in
-`make test`; the kernel-equality tests (marked `compiled`) compile them all and run in `make test-compiled`.
+the planner's) so that two workers compile at once. Every test here is marked `compiled` and runs in
+`make test-compiled` (CI runs it beside `make test`): even the cache tests' small kernels cost ~30 CPU-s each
+to compile, a minute that `make test`'s 10-minute budget does not have.
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ def test_compiled_human_kernels_equal_the_eager_ones(scenario, human, kernel_cac
             torch.testing.assert_close(f, e, rtol=1e-10, atol=1e-10, msg=name)
 
 
+@pytest.mark.compiled
 def test_a_kernel_is_compiled_once_then_loaded_from_the_cache(human, kernel_cache, kernel_inputs, caplog):
     """A second, fresh RewardKernels of the same reward finds the library on disk: nothing is compiled."""
     sit, u_R, _ = kernel_inputs(4, seed=0)
@@ -56,6 +58,7 @@ def test_a_kernel_is_compiled_once_then_loaded_from_the_cache(human, kernel_cach
     assert not [r for r in caplog.records if "compiled kernel" in r.getMessage()]
 
 
+@pytest.mark.compiled
 def test_a_corrupt_cached_kernel_is_moved_aside_and_rebuilt(tmp_path, caplog):
     """A truncated library is not loaded: it is moved aside with a warning naming it and compiled again.
     (A two-op kernel: what is tested is the cache, and the reward's kernels take a minute each to compile.)"""

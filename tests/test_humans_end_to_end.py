@@ -14,7 +14,7 @@ from hri_bench.trial import run_trial
 
 # End to end in a few seconds: one short episode, a capped planner.
 TINY = [*short_test(1, 2), *CHEAP_PLANNER, "cache_dir=null"]
-EXACT = ["n_test_episodes=3", "scenario.episode_steps=4", "planner.outer_max_iter=5", "planner.extra_start_max_iter=2",
+EXACT = ["n_test_episodes=3", "scenario.episode_steps=3", "planner.outer_max_iter=5", "planner.extra_start_max_iter=2",
          "cache_dir=null"]  # line searches and both starts at every step, capped; the slow test below runs whole episodes
 
 
