@@ -4,6 +4,8 @@ export's trials on the new code into a fresh store and cache, then run this).
 
     python benchmarks/compare_to_export.py --store sqlite:////tmp/after/mlflow.db --sweep s0 [--scale paper]
 
+The rerun is the store's latest sweep of that name and scale (analysis.runs.load_sweep, as the figures read it).
+
 Prints, per trial, test_reward before (export) and after (store), the largest per-episode reward difference and
 whether every episode's outcome (merged in front) is the same. The export keeps 10 significant digits
 (analysis/export.py FLOAT_FORMAT), so differences below ~1e-7 are its rounding.
@@ -12,63 +14,43 @@ whether every episode's outcome (merged in front) is the same. The export keeps 
 from __future__ import annotations
 
 import argparse
-import json
-import sqlite3
 import sys
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from analysis import export  # noqa: E402
-
-
-def store_trials(uri: str) -> list[dict]:
-    """Every trial run of a sqlite MLflow store: its tags, test_reward and per-episode table."""
-    db = uri.removeprefix("sqlite:///")
-    with sqlite3.connect(db) as c:
-        runs = c.execute("SELECT run_uuid, artifact_uri FROM runs WHERE status = 'FINISHED'").fetchall()
-        out = []
-        for run, art in runs:
-            tags = dict(c.execute("SELECT key, value FROM tags WHERE run_uuid = ?", (run,)).fetchall())
-            if "trial_hash" not in tags:
-                continue
-            (reward,) = c.execute("SELECT value FROM metrics WHERE run_uuid = ? AND key = 'test_reward'",
-                                  (run,)).fetchone()
-            episodes = json.loads((Path(art.removeprefix("file://")) / "episodes.json").read_text())
-            out.append({"tags": tags, "test_reward": reward, "episodes": episodes})
-    return out
+from analysis.runs import load_sweep  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--store", required=True, help="sqlite:////path/to/mlflow.db of the rerun trials")
+    p.add_argument("--store", required=True, help="tracking URI of the rerun trials, e.g. sqlite:////tmp/after/mlflow.db")
+    p.add_argument("--experiment", default="hri_bench")
     p.add_argument("--sweep", default="s0")
     p.add_argument("--scale", default="paper")
     p.add_argument("--results", type=Path, default=export.RESULTS)
     args = p.parse_args(argv)
     _, trials, episodes = export._read(export.sweep_dir(args.results, args.scale, args.sweep))
-    for t in store_trials(args.store):
-        tags = t["tags"]
-        key = (tags.get("learner"), tags.get("human"), int(tags.get("n_samples", -1)), int(tags.get("seed", -1)))
-        sel = trials[(trials["learner"] == key[0]) & (trials["human"] == key[1]) & (trials["n_samples"] == key[2])
-                     & (trials["seed"] == key[3])]
+    rerun = load_sweep(args.store, args.experiment, args.sweep, args.scale)  # the store's latest such sweep
+    for t in rerun.frame.itertuples():
+        sel = trials[(trials["learner"] == t.learner) & (trials["human"] == t.human) & (trials["n_samples"] == t.n_samples)
+                     & (trials["seed"] == t.seed)]
+        name = f"{t.learner} | {t.human} | n={t.n_samples} | seed={t.seed}"
         if sel.empty:
-            print(f"{key}: not in the export of {args.sweep} ({args.scale})")
+            print(f"{name}: not in the export of {args.sweep} ({args.scale})")
             continue
         before = episodes[episodes["trial_hash"] == sel["trial_hash"].iloc[0]].sort_values("episode")
-        after = np.asarray(t["episodes"]["reward"])
-        front = np.asarray(t["episodes"]["merged_front"], bool)
-        same = bool((before["merged_front"].to_numpy().astype(bool) == front).all())
-        print(f"{key[0]} | {key[1]} | n={key[2]} | seed={key[3]}: test_reward export "
-              f"{float(sel['test_reward'].iloc[0]):.10g} store {t['test_reward']:.10g}; max |episode difference| "
-              f"{np.abs(before['reward'].to_numpy() - after).max():.1e}; outcomes {'equal' if same else 'DIFFER'}")
+        after = rerun.episodes[rerun.episodes["run_id"] == t.run_id].sort_values("episode")
+        same = bool((before["merged_front"].to_numpy().astype(bool) == after["merged_front"].to_numpy().astype(bool)).all())
+        diff = np.abs(before["reward"].to_numpy() - after["reward"].to_numpy()).max()
+        print(f"{name}: test_reward export {float(sel['test_reward'].iloc[0]):.10g} store {t.test_reward:.10g}; "
+              f"max |episode difference| {diff:.1e}; outcomes {'equal' if same else 'DIFFER'}")
     return 0
 
 
 if __name__ == "__main__":
-    pd.set_option("display.width", 200)
     sys.exit(main())
