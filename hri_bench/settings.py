@@ -30,25 +30,27 @@ def _plain(section: Mapping[str, Any]) -> dict[str, Any]:
 class HumanSettings:
     """A ground-truth human: the plugin `name` and its section, which the plugin checks and reads."""
 
-    name: str
     config: dict[str, Any]
+
+    @property
+    def name(self) -> str:
+        return str(self.config["name"])
 
     @staticmethod
     def from_config(cfg: Mapping[str, Any]) -> HumanSettings:
-        return HumanSettings(str(cfg["name"]), _plain(cfg))
+        return HumanSettings(_plain(cfg))
 
 
 @dataclass(frozen=True)
 class DataSettings:
-    """How data is collected: episode length, the pre-training budget, the start distributions (`config`)."""
+    """How data is collected: the pre-training budget, and the section the collectors read (`config`)."""
 
-    episode_steps: int
     isolation_samples: int
     config: dict[str, Any]
 
     @staticmethod
     def from_config(cfg: Mapping[str, Any]) -> DataSettings:
-        return DataSettings(int(cfg["episode_steps"]), int(cfg["isolation"]["n_samples"]), _plain(cfg))
+        return DataSettings(int(cfg["isolation"]["n_samples"]), _plain(cfg))
 
 
 def planner_settings(cfg: Mapping[str, Any]) -> PlannerConfig:
