@@ -6,7 +6,7 @@ import sqlite3
 from pathlib import Path
 
 import pytest
-from helpers import CHEAP_PLANNER, cli, cli_here, composed, short_test
+from helpers import CHEAP_PLANNER, NO_PLOTS, SWEEP_TRIAL, cli, cli_here, composed, short_test
 
 from hri_bench.registry import HUMANS, LEARNERS
 from hri_bench.trial import run_trial
@@ -42,7 +42,7 @@ def test_unknown_human_gets_hydras_error_listing_the_options(tmp_path, monkeypat
 
 @pytest.mark.e2e
 def test_same_seed_gives_the_identical_test_reward():
-    cfg = composed("learner=oracle", *TINY)
+    cfg = composed("learner=oracle", *short_test(1, 2), *CHEAP_PLANNER, *NO_PLOTS)  # 2 plans, each run
     a, b = run_trial(cfg), run_trial(cfg)
     assert a.summary["test_reward"] == b.summary["test_reward"]
     assert (a.measures["reward"] == b.measures["reward"]).all()
@@ -77,7 +77,7 @@ def test_one_trial_logs_config_metrics_and_plot_to_a_local_sqlite_store(tmp_path
 
 @pytest.mark.e2e
 def test_sweep_runs_trials_in_parallel_as_children_of_one_parent_run(tmp_path):
-    res = cli("-m", "human=default,myopic", "learner=constant_velocity", *TINY, cwd=tmp_path, timeout=900)
+    res = cli("-m", "human=default,myopic", *SWEEP_TRIAL, cwd=tmp_path, timeout=900)
     assert res.returncode == 0, res.stderr[-2000:]
     assert "Joblib.Parallel(n_jobs=-1" in res.stderr + res.stdout
     runs = _runs(tmp_path / "mlflow.db")

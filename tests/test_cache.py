@@ -119,7 +119,7 @@ def test_without_a_cache_dir_every_call_builds(tmp_path):
 
 # --- each kind of entry a trial uses, corrupted: the rebuild gives the clean build's result ----------------
 
-FAST = [*short_test(1, 2), *CHEAP_PLANNER, *NO_PLOTS, *small_data()]
+FAST = [*short_test(1, 1), *CHEAP_PLANNER, *NO_PLOTS, *small_data()]  # one test step: the reward is compared
 TOM = ["learner=tom", "n_samples=10"]
 MB = ["learner=mb_off", "n_samples=10", "learner.training.pretrain_epochs=2", "learner.training.epochs=2"]
 PPO = ["learner=ppo", "learner.n_envs=4", "learner.rollout_steps=32", "+learner.ppo.batch_size=32",

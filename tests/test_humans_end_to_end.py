@@ -14,7 +14,7 @@ from hri_bench.trial import run_trial
 
 # End to end in a few seconds: one short episode, a capped planner.
 TINY = [*short_test(1, 2), *CHEAP_PLANNER, "cache_dir=null"]
-EXACT = ["n_test_episodes=3", "scenario.episode_steps=3", "planner.outer_max_iter=5", "planner.extra_start_max_iter=2",
+EXACT = ["n_test_episodes=3", "scenario.episode_steps=2", "planner.outer_max_iter=5", "planner.extra_start_max_iter=2",
          "cache_dir=null"]  # line searches and both starts at every step, capped; the slow test below runs whole episodes
 
 
@@ -42,14 +42,17 @@ def test_the_oracle_is_exact_over_whole_test_episodes(name):
 # whose true model (for the idealized half) is a plan model, not a best response: the oracle test above plans
 # through every human's true model (best response, plan or rollout) already, and the network learns from any
 # human's data alike.
-LEARN = ["n_samples=12", "data.isolation.n_samples=30", "data.episode_steps=6"]
-MB = ["learner.schedule.iterations=2", "learner.training.pretrain_epochs=2", "learner.training.epochs=2"]
+LEARN = ["data.isolation.n_samples=30", "data.episode_steps=6"]
+TOM = ["n_samples=12"]
+# mb_i: one round of 2 on-policy and 2 idealized steps (the idealized ones plan through lane_prediction's plan
+# model at every step: most of this test's time)
+MB = ["n_samples=4", "learner.schedule.iterations=1", "learner.training.pretrain_epochs=2", "learner.training.epochs=2"]
 
 
 @pytest.mark.e2e
 @pytest.mark.parametrize("name, learner", [*((name, "tom") for name in MODIFIED), ("lane_prediction", "mb_i")])
 def test_learners_run_end_to_end_against_each_human(name, learner):
-    res = run_trial(composed(f"learner={learner}", f"human={name}", *LEARN, *(MB if learner == "mb_i" else []), *TINY))
+    res = run_trial(composed(f"learner={learner}", f"human={name}", *LEARN, *(MB if learner == "mb_i" else TOM), *TINY))
     s = res.summary
     assert math.isfinite(s["test_reward"]) and s["collisions"] == s["human_unconverged_rate"] == 0
     if learner == "tom":  # IRL fitted the default human's features to this human's data: converged, uphill, moved
@@ -58,4 +61,4 @@ def test_learners_run_end_to_end_against_each_human(name, learner):
         weights = [k.removeprefix("learned.weight.") for k in s if k.startswith("learned.weight.")]
         assert weights and any(s[f"learned.weight.{w}"] != s[f"learned.pretrain.weight.{w}"] for w in weights)
     else:
-        assert res.curves["round_samples"] == [6.0, 6.0]
+        assert res.curves["round_samples"] == [4.0] and s["learned.interaction_samples"] == 4

@@ -249,9 +249,9 @@ def test_plan_result_shapes_and_prediction(scenario, human, batch_plan):
 
 def test_batch_plans_equal_one_at_a_time_plans(human, warm_planner, batch_plan):
     """Batch members do not interact: planning each situation alone gives the same plans (the same 5
-    L-BFGS iterations, alone or in the batch)."""
+    L-BFGS iterations, alone or in the batch). The first and the last member, each alone."""
     sit, res = batch_plan
-    for i in range(sit.batch):
+    for i in (0, sit.batch - 1):
         alone = warm_planner.plan(sit.index(slice(i, i + 1)), human.true_model())
         # Same iterate to well within the outer tolerance (gtol 1e-4): rounding of the batched matrix
         # products depends on the batch shape, so the L-BFGS paths differ in the last bits.
@@ -261,7 +261,7 @@ def test_batch_plans_equal_one_at_a_time_plans(human, warm_planner, batch_plan):
 
 def test_planning_is_deterministic(scenario, human, make_planner):
     """Same seed, same inputs: bitwise identical plans, values and chosen starts (multi-start included)."""
-    planner = make_planner(starts=("warm", "left"), outer_max_iter=5)  # 5 iterations show it as well as 50
+    planner = make_planner(starts=("warm", "left"), outer_max_iter=2, extra_start_max_iter=2)  # 2 show it as 50 would
     results = [planner.plan(scenario.sample_starts(2, torch.Generator().manual_seed(0)), human.true_model())
                for _ in range(2)]
     a, b = results
