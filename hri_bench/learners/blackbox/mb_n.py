@@ -10,6 +10,7 @@ from hri_bench.learners.base import TrialSetup
 from hri_bench.learners.blackbox.iterative import IterativeLearner
 from hri_bench.planning.human_model import HumanModel
 from hri_bench.registry import build_human, register_learner
+from hri_bench.settings import HumanSettings
 
 
 @register_learner("mb_n")
@@ -20,21 +21,21 @@ class MbN(IterativeLearner):
 
     def __init__(self, cfg: Mapping, setup: TrialSetup) -> None:
         super().__init__(cfg, setup)
+        self.unmodified = HumanSettings.from_config(cfg["unmodified"])
         self._unmodified: HumanModel | None = None
 
     def unmodified_model(self) -> HumanModel:
         """The unmodified human's own model (built once, on first use)."""
         if self._unmodified is None:
-            s, ucfg = self.setup, self.cfg["unmodified"]
-            p = s.planner.cfg
-            human = build_human(s.scenario, ucfg, p.inner_tol, p.inner_max_iter)
+            s, p = self.setup, self.setup.planner.cfg
+            human = build_human(s.scenario, self.unmodified.config, p.inner_tol, p.inner_max_iter)
             model = human.true_model()
             if model is None:
-                raise ValueError(f"learner.unmodified: human {ucfg['name']!r} has no model to plan with")
+                raise ValueError(f"learner.unmodified: human {self.unmodified.name!r} has no model to plan with")
             self._unmodified = model
         return self._unmodified
 
     def extra(self, k: int, n: int) -> Dataset:
         s = self.setup
         return s.dataset("unmodified", n, lambda: s.collector.unmodified(self.unmodified_model(), n, tag=k),
-                         planner=s.settings.planner_config, unmodified=self.cfg["unmodified"], tag=k)
+                         planner=s.settings.planner_config, unmodified=self.unmodified.config, tag=k)
