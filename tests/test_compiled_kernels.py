@@ -4,18 +4,23 @@ The compiled-path tests share one kernel cache per test session (tests/conftest.
 kernel compiles once even across xdist workers; they are split over three files (this one, the Hessian and
 the planner's) so that two workers compile at once. Every test here is marked `compiled` and runs in
 `make test-compiled` (CI runs it beside `make test`): even the cache tests' small kernels cost ~30 CPU-s each
-to compile, a minute that `make test`'s 10-minute budget does not have.
+to compile, a minute that `make test`'s 10-minute budget does not have. The check that a kernel's key covers
+all the code it runs is eager and runs in `make test`.
 """
 
 from __future__ import annotations
 
 import logging
+import sys
+from pathlib import Path
 
 import pytest
 import torch
+from helpers import ROOT, composed
 
 from hri_bench.planning import kernels
 from hri_bench.planning.derivatives import RewardKernels
+from hri_bench.registry import build_human
 from hri_bench.world.dynamics import DTYPE
 
 T = 5
@@ -77,3 +82,36 @@ def test_a_corrupt_cached_kernel_is_moved_aside_and_rebuilt(tmp_path, caplog):
     torch.testing.assert_close(again, expected, rtol=0, atol=0)
     assert any(lib.name in r.getMessage() and "moved to" in r.getMessage() for r in caplog.records)
     assert list(tmp_path.glob("square_sum-*.pt2.corrupt-*"))
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in (ROOT / "conf" / "human").glob("*.yaml")))
+def test_every_module_a_kernel_runs_is_one_of_the_kernel_sources(scenario, kernel_inputs, name, B=2):
+    """A kernel's cache key hashes only kernels.SOURCES: the code its traced function runs must all be there,
+    or editing it would leave stale compiled kernels (the human's and the robot's reward kernels, eager)."""
+    human = build_human(scenario, composed(f"human={name}")["human"], 1e-8, 50)
+    sit, u_R, u_H = kernel_inputs(B, seed=0)
+    ran: set[Path] = set()
+
+    def record(frame, event, arg):
+        if event == "call":
+            ran.add(Path(frame.f_code.co_filename).resolve())
+
+    for reward in (human.reward, scenario.robot_reward):
+        k = RewardKernels(reward, T)
+        u, theta = u_H.reshape(B, 2 * T), reward.theta
+        others, trucks = k._others(sit.x_R, u_R), sit.truck_positions(T, scenario.dynamics.dt)
+        z = torch.ones(B, 2 * T, dtype=DTYPE)
+        sys.setprofile(record)
+        try:
+            k.others.fn(sit.x_R, u_R)
+            k.value.fn(u, sit.x_H, others, trucks, theta)
+            k._vgh_replicated.fn(u, sit.x_H, others, trucks, theta)
+            k._vgh_by_rows.fn(u, sit.x_H, others, trucks, theta)
+            k.grads.fn(u, sit.x_H, sit.x_R, u_R, trucks, theta)
+            k.mixed_vjp.fn(u, sit.x_H, sit.x_R, u_R, trucks, theta, z)
+        finally:
+            sys.setprofile(None)
+    sources = [kernels.PACKAGE / s for s in kernels.SOURCES]
+    ours = {p for p in ran if p.is_relative_to(kernels.PACKAGE)}
+    assert ours and all(any(p == s or p.is_relative_to(s) for s in sources) for p in ours), \
+        sorted(str(p.relative_to(kernels.PACKAGE)) for p in ours)

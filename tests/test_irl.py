@@ -25,7 +25,7 @@ from hri_bench.irl.errors import IRLDivergedError
 from hri_bench.irl.predict import prediction_error
 from hri_bench.learners.tom import ToM, ToMSettings
 from hri_bench.learners.tom.model import tom_reward
-from hri_bench.planning.newton import value_grad_hessian
+from hri_bench.planning.hessians import value_grad_hessian
 from hri_bench.trial import build_setup, run_trial
 from hri_bench.world.dynamics import DTYPE
 

@@ -8,10 +8,11 @@ import pytest
 import torch
 
 from hri_bench.planning.best_response import BestResponse
+from hri_bench.planning.hessians import value_grad_hessian
 from hri_bench.planning.human_model import PlanContext
 from hri_bench.planning.lbfgs import lbfgs_minimize
 from hri_bench.planning.nested import PlannerConfig
-from hri_bench.planning.newton import ascent_direction, newton_maximize, value_grad_hessian
+from hri_bench.planning.newton import ascent_direction, newton_maximize
 from hri_bench.world.dynamics import DTYPE
 
 T = 5

@@ -44,7 +44,8 @@ def members(db: Path, parent: str) -> dict[str, str]:
 # --- composition --------------------------------------------------------------------------------------------
 
 def test_there_is_a_sweep_per_figure_and_per_ablation():
-    assert SWEEPS == ["ablation_offpolicy", "ablation_starts", "aggressive", "s0", "s0_ppo", "s0_unbounded", "simmods", "transfer"]
+    assert SWEEPS == ["ablation_offpolicy", "ablation_starts", "aggressive", "s0", "s0_ppo", "s0_unbounded", "simmods",
+                      "transfer"]
 
 
 @pytest.mark.parametrize("scale", ["smoke", "paper"])

@@ -26,8 +26,9 @@ from collections.abc import Callable, Mapping
 import torch
 
 from hri_bench.humans.default import DefaultHuman
+from hri_bench.planning.hessians import Objective
 from hri_bench.planning.human_model import HumanModel, PlanContext
-from hri_bench.planning.newton import Objective, ascent_direction, newton_maximize
+from hri_bench.planning.newton import ascent_direction, newton_maximize
 from hri_bench.world.dynamics import shift
 from hri_bench.world.rewards import LinearReward
 from hri_bench.world.scenario import Scenario, Situation

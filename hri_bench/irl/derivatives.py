@@ -15,7 +15,7 @@ from tqdm.auto import tqdm
 
 from hri_bench.irl.segments import Segments
 from hri_bench.planning.best_response import BestResponse
-from hri_bench.planning.newton import value_grad_hessian
+from hri_bench.planning.hessians import value_grad_hessian
 from hri_bench.world.rewards import LinearReward
 
 

@@ -21,8 +21,8 @@ from functools import cached_property
 
 import torch
 
+from hri_bench.planning.hessians import hessian_rows, replicated_hessian, value_grad_hessian
 from hri_bench.planning.kernels import Kernel, signature_of
-from hri_bench.planning.newton import hessian_rows, replicated_hessian, value_grad_hessian
 from hri_bench.world.rewards import LinearReward
 
 SMALL_BATCH = 16  # rows; below it the compiled replicate-rows Hessian is faster than n backward passes

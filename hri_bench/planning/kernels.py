@@ -35,11 +35,13 @@ import torch
 log = logging.getLogger(__name__)
 
 PACKAGE = Path(__file__).resolve().parent.parent
-# The modules whose code a kernel can run (features, rewards, dynamics, the humans' reward terms, the
-# planner, the black-box network and its planner-facing model): a change in any of them changes the key of
-# every kernel. A directory counts with every .py file under it; the rest of learners/ never runs in a kernel.
-SOURCES = ("world", "planning", "humans", "learners/blackbox/encoding.py", "learners/blackbox/network.py",
-           "learners/blackbox/model.py")
+# The modules whose code a kernel runs (features, rewards, dynamics, the humans' reward terms, the derivative
+# kernels and autograd Hessians, the black-box network and its planner-facing model): a change in any of them
+# changes the key of every kernel. A directory counts with every .py file under it. The optimisers that only
+# call kernels (Newton's loop, L-BFGS, the nested planner, the human models) are not sources, so editing them
+# recompiles nothing; tests/test_compiled_kernels.py checks that every module a kernel's trace runs is here.
+SOURCES = ("world", "humans", "planning/kernels.py", "planning/derivatives.py", "planning/hessians.py",
+           "learners/blackbox/encoding.py", "learners/blackbox/network.py", "learners/blackbox/model.py")
 EXAMPLE_ROWS = 7  # batch size of the tracing examples: not 0 or 1, which the tracer would specialise on
 
 
