@@ -88,7 +88,7 @@ FINDINGS = {
     "U": "Without control bounds the s0 ordering holds",
     # Ablations (sweeps/sweep/ablation_*.yaml): what the paper's explanation of a finding predicts.
     "S": "Ablation, planner starts: Finding 1's mechanism (a single warm start)",
-    "O": "Ablation, off-policy data: Finding 3 with mild off-policy data (robot behind or beside)",
+    "O": "Ablation, off-policy data: Findings 2 and 3 with the paper's mild off-policy data (robot behind or beside)",
 }
 SIMMODS = ("obstructed_view", "lane_prediction", "myopic", "nonisotropic", "bounded_controls", "blindspot_protective",
            "panicking")
@@ -154,14 +154,15 @@ def _comparisons() -> list[Comparison]:
     ]
     # Off-policy data: ablation_offpolicy collects the off-policy data with the robot only behind or beside the
     # human (the paper's "mild influence"); s0's trials are the wide arm, and its n = 0 trials (no off-policy
-    # data) the start of both. If the wide distribution is why our MB-OFF improves (Finding 3 not reproduced),
-    # MB-OFF with mild data does not improve, and does worse than with the wide data.
+    # data) the start of both. The paper's data regime predicts its Findings 2 and 3 there: ToM improves, MB-OFF
+    # does not; and if the wide distribution is why our MB-OFF improves (Finding 3 not reproduced), MB-OFF does
+    # worse with mild data than with the wide data.
     mild = "ablation_offpolicy"
     c += [
-        Comparison("O", "with mild off-policy data MB-OFF fails to improve", Arm("mb_off", M, sweep=mild),
+        Comparison("O", "with mild off-policy data MB-OFF fails to improve (Finding 3)", Arm("mb_off", M, sweep=mild),
                    Arm("mb_off", 0), "equivalence"),
         Comparison("O", "MB-OFF's improvement comes from the wide data", Arm("mb_off", M), Arm("mb_off", M, sweep=mild)),
-        Comparison("O", "with mild off-policy data ToM still improves", Arm("tom", M, sweep=mild), Arm("tom", 0)),
+        Comparison("O", "with mild off-policy data ToM improves (Finding 2)", Arm("tom", M, sweep=mild), Arm("tom", 0)),
     ]
     return c
 
