@@ -125,7 +125,8 @@ BAD_INPUT = [
     (["learner=ppo", "learner.env.catastrophe_penalty=abc"], "learner.env.catastrophe_penalty must be a number"),
     # Hydra's own errors
     (["nonsense=1"], "Could not override 'nonsense'. To append to your config use +nonsense=1"),
-    (["+sweep=nope"], "Could not find 'sweep/nope' Available options in 'sweep': ablation_offpolicy, ablation_starts"),
+    (["+sweep=nope"],
+     "Could not find 'sweep/nope' Available options in 'sweep': ablation_offpolicy, ablation_starts, aggressive"),
     (["scale=nope"], "Could not override 'scale'. No match in the defaults list."),
 ]
 
