@@ -22,18 +22,18 @@ class MbN(IterativeLearner):
     def __init__(self, cfg: Mapping, setup: TrialSetup) -> None:
         super().__init__(cfg, setup)
         self.unmodified = HumanSettings.from_config(cfg["unmodified"])
-        self._unmodified: HumanModel | None = None
+        self._model: HumanModel | None = None  # the unmodified human's model, built on first use
 
     def unmodified_model(self) -> HumanModel:
         """The unmodified human's own model (built once, on first use)."""
-        if self._unmodified is None:
+        if self._model is None:
             s, p = self.setup, self.setup.planner.cfg
             human = build_human(s.scenario, self.unmodified.config, p.inner_tol, p.inner_max_iter)
             model = human.true_model()
             if model is None:
                 raise ValueError(f"learner.unmodified: human {self.unmodified.name!r} has no model to plan with")
-            self._unmodified = model
-        return self._unmodified
+            self._model = model
+        return self._model
 
     def extra(self, k: int, n: int) -> Dataset:
         s = self.setup
