@@ -39,7 +39,8 @@ PACKAGE = Path(__file__).resolve().parent.parent
 # kernels and autograd Hessians, the black-box network and its planner-facing model): a change in any of them
 # changes the key of every kernel. A directory counts with every .py file under it. The optimisers that only
 # call kernels (Newton's loop, L-BFGS, the nested planner, the human models) are not sources, so editing them
-# recompiles nothing; tests/test_compiled_kernels.py checks that every module a kernel's trace runs is here.
+# recompiles nothing; tests/test_compiled_kernels.py checks that every module a reward kernel's trace runs is
+# here (the network's two kernels are not checked there; their traced functions are in model.py).
 SOURCES = ("world", "humans", "planning/kernels.py", "planning/derivatives.py", "planning/hessians.py",
            "learners/blackbox/encoding.py", "learners/blackbox/network.py", "learners/blackbox/model.py")
 EXAMPLE_ROWS = 7  # batch size of the tracing examples: not 0 or 1, which the tracer would specialise on
