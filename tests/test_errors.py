@@ -126,7 +126,7 @@ BAD_INPUT = [
     # Hydra's own errors
     (["nonsense=1"], "Could not override 'nonsense'. To append to your config use +nonsense=1"),
     (["+sweep=nope"],
-     "Could not find 'sweep/nope' Available options in 'sweep': ablation_offpolicy, ablation_starts, aggressive"),
+     "Could not find 'sweep/nope' Available options in 'sweep': ablation_horizon, ablation_offpolicy, ablation_starts"),
     (["scale=nope"], "Could not override 'scale'. No match in the defaults list."),
 ]
 

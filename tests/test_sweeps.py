@@ -44,8 +44,8 @@ def members(db: Path, parent: str) -> dict[str, str]:
 # --- composition --------------------------------------------------------------------------------------------
 
 def test_there_is_a_sweep_per_figure_and_per_ablation():
-    assert SWEEPS == ["ablation_offpolicy", "ablation_starts", "aggressive", "s0", "s0_ppo", "s0_unbounded", "simmods",
-                      "transfer"]
+    assert SWEEPS == ["ablation_horizon", "ablation_offpolicy", "ablation_starts", "aggressive", "s0", "s0_ppo",
+                      "s0_unbounded", "simmods", "transfer"]
 
 
 @pytest.mark.parametrize("scale", ["smoke", "paper"])
@@ -83,6 +83,16 @@ def test_transfer_trains_against_the_default_human_and_shares_s0s_trials():
     a, b = (composed(s, "human=default", "learner=tom", "n_samples=200") for s in same)
     assert trial_hash(a) == trial_hash(b)
     assert trial_hash(a) != trial_hash(transfer)
+
+
+def test_the_horizon_ablation_moves_the_humans_horizon_with_the_robots_and_shares_the_aggressive_sweeps_trials():
+    long = composed("+sweep=ablation_horizon", "human=aggressive", "planner.horizon=10")
+    assert long["human"]["horizon"] == long["planner"]["horizon"] == 10
+    # Its horizon-5 tom trials are the aggressive sweep's at the same size and seed: a resumed sweep reuses them.
+    same = ("learner=tom", "n_samples=2000", "scale=paper", "human=aggressive")
+    a = composed("+sweep=ablation_horizon", "planner.horizon=5", *same)
+    assert trial_hash(a) == trial_hash(composed("+sweep=aggressive", *same))
+    assert trial_hash(a) != trial_hash(composed("+sweep=ablation_horizon", "planner.horizon=10", *same))
 
 
 def test_trial_hash_ignores_what_changes_no_result():
