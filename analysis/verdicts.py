@@ -89,6 +89,7 @@ FINDINGS = {
     # Ablations (sweeps/sweep/ablation_*.yaml): what the paper's explanation of a finding predicts.
     "S": "Ablation, planner starts: Finding 1's mechanism (a single warm start)",
     "O": "Ablation, off-policy data: Findings 2 and 3 with the paper's mild off-policy data (robot behind or beside)",
+    "H": "Ablation, horizon: ToM's edge against the aggressive human comes from the short planning horizon",
 }
 SIMMODS = ("obstructed_view", "lane_prediction", "myopic", "nonisotropic", "bounded_controls", "blindspot_protective",
            "panicking")
@@ -163,6 +164,21 @@ def _comparisons() -> list[Comparison]:
                    Arm("mb_off", 0), "equivalence"),
         Comparison("O", "MB-OFF's improvement comes from the wide data", Arm("mb_off", M), Arm("mb_off", M, sweep=mild)),
         Comparison("O", "with mild off-policy data ToM improves (Finding 2)", Arm("tom", M, sweep=mild), Arm("tom", 0)),
+    ]
+    # Horizon: ablation_horizon plans (robot and human alike) over 5 and 10 steps against the aggressive human,
+    # tom at its largest size over the seeds and the oracle (one deterministic trial per horizon, paired with
+    # every tom seed on the test episodes). The paper's explanation (ToM's wrong prediction that the human slows
+    # down makes a 5-step planner merge, which pays over the episode) predicts that at T = 5 ToM does at least as
+    # well as the true model, and that the longer horizon helps the true model and puts it ahead of ToM.
+    def horizon(learner: str, n: int | str, t: int) -> Arm:
+        return Arm(learner, n, "aggressive", "ablation_horizon", where=(("params.planner.horizon", str(t)),))
+
+    c += [
+        Comparison("H", "with the 5-step planner ToM does not do worse than the true model", horizon("tom", M, 5),
+                   horizon("oracle", 0, 5), "noninferiority"),
+        Comparison("H", "a 10-step planner helps the true model", horizon("oracle", 0, 10), horizon("oracle", 0, 5)),
+        Comparison("H", "with the 10-step planner the true model does better than ToM", horizon("oracle", 0, 10),
+                   horizon("tom", M, 10)),
     ]
     return c
 
