@@ -22,7 +22,9 @@ seeds and the interval would understate the uncertainty of the test set (tests/t
 Test (`t_test`): the same crossed model in closed form, D[s, e] = mu + a_s + b_e + c_se. The variance of the
 mean is sigma_a^2/S + sigma_b^2/E + sigma_c^2/(S E), estimated from the two-way ANOVA mean squares (a seed
 component that comes out negative is set to 0), with Satterthwaite's degrees of freedom; p from Student's t
-(scipy.stats.t). A seed component cannot be estimated from one seed: with one seed in an arm there is no test.
+(scipy.stats.t). A seed component cannot be estimated from one seed: with one seed in an arm there is no test,
+unless both arms are deterministic (`Paired.seedless`, e.g. the oracle against itself under two settings): then
+there is no seed component to estimate and the test is the paired t over the episodes.
 
 Effect sizes: the mean paired difference (reward units) and d = that / the standard deviation of one paired
 (seed, episode) difference, sqrt(sigma_a^2 + sigma_b^2 + sigma_c^2) from the same components.
@@ -64,6 +66,7 @@ class Paired:
     blocks: tuple[Block, ...]
     by_seed: bool
     seeds: tuple[tuple[int, ...], ...]  # the seeds of each block
+    seedless: bool = False  # both arms are deterministic (one trial stands for every seed): no seed component
 
     @property
     def episodes(self) -> int:
@@ -189,7 +192,10 @@ class Components:
 
 
 def components(paired: Paired) -> Components | None:
-    """The components a seed-paired design would have (per arm summed when paired by episode); None from one seed."""
+    """The components a seed-paired design would have (per arm summed when paired by episode); None from one seed
+    (a seedless pair of one-seed arms has only the episode component)."""
+    if _seedless(paired):
+        return Components(0.0, float(np.var(paired.episode_differences(), ddof=1)), 0.0)
     squares = [MeanSquares.of(b.values) for b in paired.blocks]
     if any(sq.seeds < 2 or sq.episodes < 2 for sq in squares):
         return None
@@ -230,12 +236,21 @@ def _z(diff: float, se: float) -> float:
     return 0.0 if diff == 0 else float(np.copysign(np.inf, diff))
 
 
+def _seedless(paired: Paired) -> bool:
+    """Two deterministic arms of one trial each, on at least two episodes: only the episodes vary."""
+    return paired.seedless and all(n == 1 for n in paired.n_seeds) and paired.episodes > 1
+
+
 def t_test(paired: Paired) -> TTest | None:
-    """The variance-components t-test of the mean difference; None when an arm has one seed (or one episode)."""
+    """The variance-components t-test of the mean difference; None when an arm has one seed (or one episode),
+    except for a seedless pair, where it is the paired t-test over the episodes (scipy.stats.ttest_rel's)."""
+    e = paired.episodes
+    if _seedless(paired):
+        diffs = paired.episode_differences()
+        return TTest(paired.effect, float(np.std(diffs, ddof=1) / np.sqrt(e)), float(e - 1))
     squares = [MeanSquares.of(b.values) for b in paired.blocks]
     if any(sq.seeds < 2 or sq.episodes < 2 for sq in squares):
         return None
-    e = paired.episodes
     terms = [(1 / e, float(np.var(paired.episode_differences(), ddof=1)), e - 1)]
     for sq in squares:
         if sq.row > sq.res:  # a negative seed component is set to 0 (its two terms dropped)

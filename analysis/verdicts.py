@@ -52,12 +52,14 @@ class Arm:
     sweep: str = "s0"
     train_human: str | None = None  # None: trained against its own human
     where: tuple[tuple[str, str], ...] = ()  # more keys, e.g. (("params.planner.starts", '["warm"]'),)
+    deterministic: bool = False  # uses no data and no randomness (the oracle): its one trial stands for every seed
 
     def label(self) -> str:
         human = "" if self.human == "default" else f", {self.human}"
         train = f" (trained on {self.train_human})" if self.train_human and self.train_human != self.human else ""
         extra = "".join(f", {k.removeprefix('params.')}={v}" for k, v in self.where)
-        return f"{self.learner} n={self.n_samples}{human}{train}{extra} [{self.sweep}]"
+        n = "" if self.deterministic else f" n={self.n_samples}"
+        return f"{self.learner}{n}{human}{train}{extra} [{self.sweep}]"
 
 
 @dataclass(frozen=True)
@@ -171,7 +173,8 @@ def _comparisons() -> list[Comparison]:
     # down makes a 5-step planner merge, which pays over the episode) predicts that at T = 5 ToM does at least as
     # well as the true model, and that the longer horizon helps the true model and puts it ahead of ToM.
     def horizon(learner: str, n: int | str, t: int) -> Arm:
-        return Arm(learner, n, "aggressive", "ablation_horizon", where=(("params.planner.horizon", str(t)),))
+        return Arm(learner, n, "aggressive", "ablation_horizon", where=(("params.planner.horizon", str(t)),),
+                   deterministic=learner == "oracle")
 
     c += [
         Comparison("H", "with the 5-step planner ToM does not do worse than the true model", horizon("tom", M, 5),
@@ -243,7 +246,21 @@ class Results:
         return wide(long, measure)
 
     def paired(self, c: Comparison) -> Paired:
-        return pair(self.arm(c.a, c.measure), self.arm(c.b, c.measure))
+        """The two arms paired on the test episodes. A deterministic arm's one trial is repeated for each seed of
+        the other arm (so the pair is by seed, and the seed variance is the other arm's); two deterministic arms
+        form a seedless pair (only the episodes vary)."""
+        a, b = self.arm(c.a, c.measure), self.arm(c.b, c.measure)
+        if c.a.deterministic and c.b.deterministic:
+            return replace(pair(a, b), seedless=True)
+        a, b = _repeated(a, b) if c.a.deterministic else a, _repeated(b, a) if c.b.deterministic else b
+        return pair(a, b)
+
+
+def _repeated(fixed: pd.DataFrame, other: pd.DataFrame) -> pd.DataFrame:
+    """A deterministic arm's one trial (a 1 x episodes frame) as one row per seed of the other arm."""
+    if len(fixed) != 1:
+        raise ValueError(f"a deterministic arm has one trial, this one has {len(fixed)} (seeds {list(fixed.index)})")
+    return pd.DataFrame([fixed.iloc[0].to_numpy()] * len(other), index=other.index, columns=fixed.columns)
 
 
 @dataclass(frozen=True)

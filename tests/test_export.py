@@ -206,3 +206,17 @@ def test_an_arm_needs_one_trial_per_seed_and_says_which_keys_tell_them_apart(tmp
     ambiguous = verdicts.Comparison("x", "", verdicts.Arm("tom", 0), verdicts.Arm("tom", 0, where=warm_key))
     [row] = verdicts.evaluate(data, [ambiguous])  # the table still builds; the row says why it has no result
     assert row.verdict == "inconclusive" and row.note.startswith("cannot compare: tom n=0 [s0]: more than one trial")
+
+
+def test_a_deterministic_arm_is_paired_with_every_seed_of_the_other(tmp_path):
+    synthetic_export(tmp_path, {("tom", 2000): -30.0})
+    synthetic_export(tmp_path, {("oracle", 0): -25.0}, seeds=1)  # merged into the same export: one trial
+    data = verdicts.Results(tmp_path, "paper")
+    tom, oracle = verdicts.Arm("tom", 2000), verdicts.Arm("oracle", 0, deterministic=True)
+    paired = data.paired(verdicts.Comparison("x", "", oracle, tom))
+    assert paired.by_seed and paired.describe() == "5 x 20"  # the oracle's trial repeated for each of tom's seeds
+    assert paired.effect == pytest.approx(data.arm(oracle).to_numpy().mean() - data.arm(tom).to_numpy().mean())
+    [row] = verdicts.evaluate(data, [verdicts.Comparison("x", "", oracle, tom)], n_resamples=500)
+    assert row.result.verdict == "reproduced" and row.result.test.startswith("t(")
+    alone = data.paired(verdicts.Comparison("x", "", oracle, oracle))
+    assert alone.seedless and alone.describe() == "1 x 20"

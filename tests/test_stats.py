@@ -6,6 +6,8 @@ start in every seed and every arm) + noise.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -115,6 +117,17 @@ def test_arms_pair_by_seed_where_they_share_seeds_else_by_episode():
     assert compare(one).verdict == INCONCLUSIVE  # one seed of b: its seed variance is unknown, so no test
     with pytest.raises(ValueError, match="different episodes"):
         pair(a, b.iloc[:, :10])
+
+
+def test_two_deterministic_arms_are_tested_over_the_episodes_alone():
+    rng = np.random.default_rng(8)
+    a, b = (pd.DataFrame(rng.normal(mu, 3.0, (1, 40))) for mu in (1.5, 0.0))  # one trial each: no seed to vary
+    assert t_test(pair(a, b)) is None  # one seed of an arm that could vary: its seed variance is unknown
+    seedless = replace(pair(a, b), seedless=True)
+    ref = sps.ttest_rel(a.iloc[0], b.iloc[0])
+    test = t_test(seedless)
+    assert test.df == 39 and test.two_sided() == pytest.approx(ref.pvalue)
+    assert compare(seedless).p == pytest.approx(ref.pvalue)
 
 
 # --- the bootstrap and the test --------------------------------------------------------------------------------
