@@ -191,13 +191,20 @@ class Components:
         return float(np.sqrt(max(var, 0.0))), df
 
 
+def _estimable(paired: Paired) -> list[MeanSquares] | None:
+    """The mean squares of the blocks that vary with the seed, or None when the crossed model cannot be fitted:
+    one episode, or an arm with one seed (except in a seedless pair, whose one-seed blocks have no seed terms)."""
+    squares = [MeanSquares.of(b.values) for b in paired.blocks]
+    if paired.episodes < 2 or (not paired.seedless and any(sq.seeds < 2 for sq in squares)):
+        return None
+    return [sq for sq in squares if sq.seeds > 1]
+
+
 def components(paired: Paired) -> Components | None:
     """The components a seed-paired design would have (per arm summed when paired by episode); None from one seed
     (a seedless pair of one-seed arms has only the episode component)."""
-    if _seedless(paired):
-        return Components(0.0, float(np.var(paired.episode_differences(), ddof=1)), 0.0)
-    squares = [MeanSquares.of(b.values) for b in paired.blocks]
-    if any(sq.seeds < 2 or sq.episodes < 2 for sq in squares):
+    squares = _estimable(paired)
+    if squares is None:
         return None
     seed = sum(max(0.0, (sq.row - sq.res) / sq.episodes) for sq in squares)
     residual = sum(sq.res for sq in squares)
@@ -236,21 +243,13 @@ def _z(diff: float, se: float) -> float:
     return 0.0 if diff == 0 else float(np.copysign(np.inf, diff))
 
 
-def _seedless(paired: Paired) -> bool:
-    """Two deterministic arms of one trial each, on at least two episodes: only the episodes vary."""
-    return paired.seedless and all(n == 1 for n in paired.n_seeds) and paired.episodes > 1
-
-
 def t_test(paired: Paired) -> TTest | None:
     """The variance-components t-test of the mean difference; None when an arm has one seed (or one episode),
-    except for a seedless pair, where it is the paired t-test over the episodes (scipy.stats.ttest_rel's)."""
-    e = paired.episodes
-    if _seedless(paired):
-        diffs = paired.episode_differences()
-        return TTest(paired.effect, float(np.std(diffs, ddof=1) / np.sqrt(e)), float(e - 1))
-    squares = [MeanSquares.of(b.values) for b in paired.blocks]
-    if any(sq.seeds < 2 or sq.episodes < 2 for sq in squares):
+    except in a seedless pair, where one-seed arms add no seed terms (two of them: scipy.stats.ttest_rel's t)."""
+    squares = _estimable(paired)
+    if squares is None:
         return None
+    e = paired.episodes
     terms = [(1 / e, float(np.var(paired.episode_differences(), ddof=1)), e - 1)]
     for sq in squares:
         if sq.row > sq.res:  # a negative seed component is set to 0 (its two terms dropped)

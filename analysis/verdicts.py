@@ -240,6 +240,9 @@ class Results:
             params = [c for c in sel.columns if c.startswith(export.PARAM) and sel[c].nunique(dropna=False) > 1]
             raise ValueError(f"{arm.label()}: more than one trial per seed; they differ in {', '.join(params) or '?'} "
                              "(add these keys to the arm's `where`)")
+        if arm.deterministic and len(sel) != 1:
+            raise ValueError(f"{arm.label()}: a deterministic arm has one trial, this one has {len(sel)} "
+                             f"(seeds {sorted(sel['seed'])})")
         if measure not in episodes:
             raise KeyError(f"no per-episode measure {measure!r} in sweep {arm.sweep}")
         long = episodes[episodes["trial_hash"].isin(sel["trial_hash"])].merge(sel[["trial_hash", "seed"]], on="trial_hash")
@@ -252,15 +255,16 @@ class Results:
         a, b = self.arm(c.a, c.measure), self.arm(c.b, c.measure)
         if c.a.deterministic and c.b.deterministic:
             return replace(pair(a, b), seedless=True)
-        a, b = _repeated(a, b) if c.a.deterministic else a, _repeated(b, a) if c.b.deterministic else b
+        if c.a.deterministic:
+            a = _repeated(a, b.index)
+        if c.b.deterministic:
+            b = _repeated(b, a.index)
         return pair(a, b)
 
 
-def _repeated(fixed: pd.DataFrame, other: pd.DataFrame) -> pd.DataFrame:
-    """A deterministic arm's one trial (a 1 x episodes frame) as one row per seed of the other arm."""
-    if len(fixed) != 1:
-        raise ValueError(f"a deterministic arm has one trial, this one has {len(fixed)} (seeds {list(fixed.index)})")
-    return pd.DataFrame([fixed.iloc[0].to_numpy()] * len(other), index=other.index, columns=fixed.columns)
+def _repeated(fixed: pd.DataFrame, seeds: pd.Index) -> pd.DataFrame:
+    """A deterministic arm's one trial (a 1 x episodes frame) as one row per seed in `seeds`."""
+    return pd.DataFrame([fixed.iloc[0].to_numpy()] * len(seeds), index=seeds, columns=fixed.columns)
 
 
 @dataclass(frozen=True)

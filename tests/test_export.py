@@ -220,3 +220,5 @@ def test_a_deterministic_arm_is_paired_with_every_seed_of_the_other(tmp_path):
     assert row.result.verdict == "reproduced" and row.result.test.startswith("t(")
     alone = data.paired(verdicts.Comparison("x", "", oracle, oracle))
     assert alone.seedless and alone.describe() == "1 x 20"
+    with pytest.raises(ValueError, match="a deterministic arm has one trial, this one has 5"):
+        data.arm(verdicts.Arm("tom", 2000, deterministic=True))
