@@ -93,8 +93,12 @@ class Plan:
     seeds: int
     seeds_needed: int | None
     episodes_needed: int | None
+    seedless: bool = False  # both arms deterministic (stats.Paired.seedless): more seeds change nothing
 
     def describe(self) -> str:
+        if self.seedless:
+            return (f"{self.episodes_needed} ep" if self.episodes_needed else f"> {MAX_EPISODES} ep") + \
+                " (deterministic arms: seeds add nothing)"
         at_e = f"{self.seeds_needed} seeds x {self.episodes} ep" if self.seeds_needed else \
             f"> {MAX_SEEDS} seeds at {self.episodes} ep"
         at_s = f"{self.seeds} seeds x {self.episodes_needed} ep" if self.episodes_needed else \
@@ -103,12 +107,13 @@ class Plan:
 
 
 def plan(comp: Components | None, seeds: int, episodes: int, kind: str, margin: float = MARGIN,
-         effect: float | None = None, alpha: float = ALPHA, target: float = POWER) -> Plan | None:
-    """The design a comparison needs from its pilot's components (None: no pilot with two seeds)."""
+         effect: float | None = None, alpha: float = ALPHA, target: float = POWER, seedless: bool = False) -> Plan | None:
+    """The design a comparison needs from its pilot's components (None: no pilot with two seeds). A seedless
+    pilot (two deterministic arms) needs only episodes: its seeds are not searched."""
     if comp is None:
         return None
-    return Plan(episodes, seeds, seeds_needed(comp, episodes, kind, margin, effect, alpha, target),
-                episodes_needed(comp, seeds, kind, margin, effect, alpha, target))
+    more_seeds = None if seedless else seeds_needed(comp, episodes, kind, margin, effect, alpha, target)
+    return Plan(episodes, seeds, more_seeds, episodes_needed(comp, seeds, kind, margin, effect, alpha, target), seedless)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -134,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{c.finding}\t{c.label}\tno pilot: {e}")
             continue
         pl = plan(components(paired), max(paired.n_seeds), paired.episodes, c.kind, args.margin, args.effect,
-                  target=args.power)
+                  target=args.power, seedless=paired.seedless)
         print(f"{c.finding}\t{c.label}\tpilot {paired.describe()}\t{pl.describe() if pl else 'pilot has one seed'}")
     return 0
 

@@ -296,7 +296,7 @@ def evaluate(data: Results, comparisons: list[Comparison] = COMPARISONS, margin:
         note = ""
         if result.verdict == INCONCLUSIVE:
             plan = power.plan(components(paired), max(paired.n_seeds), paired.episodes, c.kind, margin, alpha=alpha,
-                              target=target)
+                              target=target, seedless=paired.seedless)
             note = f"{target:.0%} power needs {plan.describe()}" if plan else "needs at least 2 seeds per arm for a test"
         rows.append(Row(c, result, note))
     return rows

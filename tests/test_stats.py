@@ -128,6 +128,9 @@ def test_two_deterministic_arms_are_tested_over_the_episodes_alone():
     test = t_test(seedless)
     assert test.df == 39 and test.two_sided() == pytest.approx(ref.pvalue)
     assert compare(seedless).p == pytest.approx(ref.pvalue)
+    plan = power.plan(components(seedless), 1, 40, "superiority", seedless=True)
+    assert plan.seeds_needed is None and plan.episodes_needed > 40  # only more episodes can settle it
+    assert plan.describe() == f"{plan.episodes_needed} ep (deterministic arms: seeds add nothing)"
 
 
 # --- the bootstrap and the test --------------------------------------------------------------------------------
