@@ -6,7 +6,8 @@ figures and verdicts use (layout and conventions: results/README.md).
 
 A sweep's export is merged with what is already there: trials of the store replace exported ones with the same
 trial hash and the others stay, so a sweep continued on a new machine (whose store lacks the old trials)
-re-exports without losing them (`--replace` starts the sweep's files afresh). The files are sorted and
+re-exports without losing them (`--replace` starts the sweep's files afresh). sweep.json keeps the latest parent
+run's overrides and, under `commands`, those of every parent exported into it (a sweep run as several commands). The files are sorted and
 written with fixed float precision, so re-exporting the same runs gives no diff.
 """
 
@@ -177,10 +178,11 @@ def _panels(runs: SweepRuns, trials: pd.DataFrame, uri: str | None, where: Path)
 def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool = False) -> tuple[Path, int]:
     """Export one sweep read from the store (merged with its earlier export); (its directory, trials added)."""
     d = sweep_dir(results, runs.scale, runs.name)
-    old = None
+    old, commands = None, []
     if exported(results, runs.scale, runs.name) and not replace:
-        _, old_trials, old_episodes = _read(d)
+        old_meta, old_trials, old_episodes = _read(d)
         old = old_trials, old_episodes
+        commands = old_meta.get("commands", [old_meta["overrides"]] if old_meta.get("overrides") else [])
     trials, episodes = _merge(old, _trials_table(runs))
     added = len(trials) - (0 if old is None else len(old[0]))
     trials = trials.sort_values(SORT, na_position="first", kind="stable").reset_index(drop=True)
@@ -195,8 +197,10 @@ def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool =
     table.to_csv(d / TRIALS, index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
     episodes.to_csv(d / EPISODES, index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
     overrides = [o for o in runs.overrides if not o.lstrip("+").startswith(SKIPPED_PARAMS)]
+    if overrides not in commands:  # every command whose trials the export holds, the first first
+        commands = [*commands, overrides]
     meta = {"sweep": runs.name, "scale": runs.scale, "parent_run_id": runs.parent_id,
-            "parent_status": runs.parent_status, "overrides": overrides, "trials": len(trials),
+            "parent_status": runs.parent_status, "overrides": overrides, "commands": commands, "trials": len(trials),
             "unfinished": runs.unfinished, "complete": runs.complete,
             "params": {c[len(PARAM):]: trials[c].iloc[0] for c in constant}}
     (d / SWEEP).write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")

@@ -5,6 +5,7 @@ The store is real: two tiny constant-velocity trials run by `python -m hri_bench
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -133,6 +134,9 @@ def test_a_sweep_continues_on_a_new_machine_from_the_export(store, tmp_path):
     assert set(exported_trials(results)) == {*first, "tom0000000000002"}
     assert merged.frame.set_index("seed").loc[2, "episode_rewards"] == (-30.0, -31.0, -29.0)
     assert len(list((results / "smoke" / "s0" / "trajectories").glob("*.npz"))) == 2  # cv's (old store) and tom's
+    meta = json.loads((results / "smoke" / "s0" / "sweep.json").read_text())
+    assert meta["overrides"] == ["+sweep=s0"] and meta["commands"][-1] == ["+sweep=s0"]
+    assert len(meta["commands"]) == 2 and "learner=constant_velocity" in meta["commands"][0]  # both machines' runs
     export.main(["--tracking-uri", uri, "--out", str(results), "--replace"])
     assert export.load_export(results, "s0", "smoke").frame["seed"].tolist() == [2]
 
