@@ -110,9 +110,11 @@ def _comparisons() -> list[Comparison]:
         Comparison("3", "MB-ON also fails to improve", Arm("mb_on", M), Arm("mb_on", 0), "equivalence"),
         Comparison("4", "MB-I improves with data", Arm("mb_i", M), Arm("mb_i", 0)),
         Comparison("4", "MB-I gets up to the ToM performance", Arm("mb_i", M), Arm("tom", M), "equivalence"),
-        Comparison("5", "PPO, with orders of magnitude more data, does not match the model-based methods",
-                   Arm("tom", M), Arm("ppo", M, sweep="s0_ppo")),
     ]
+    # "not able to achieve anywhere near the performance of the other methods considered" (paper, Summary): each
+    # model-based learner at its largest size against PPO at its largest budget (10^6 env steps at paper scale)
+    c += [Comparison("5", "PPO, with orders of magnitude more data, does not match the model-based methods",
+                     Arm(learner, M), Arm("ppo", M, sweep="s0_ppo")) for learner in ("tom", "mb_off", "mb_on", "mb_i")]
     for h in SIMMODS:
         c.append(Comparison("6", "ToM performs better initially across the board",
                             Arm("tom", 0, h, "simmods"), Arm("mb_i", 0, h, "simmods")))
