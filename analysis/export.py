@@ -7,8 +7,8 @@ figures and verdicts use (layout and conventions: results/README.md).
 A sweep's export is merged with what is already there: trials of the store replace exported ones with the same
 trial hash and the others stay, so a sweep continued on a new machine (whose store lacks the old trials)
 re-exports without losing them (`--replace` starts the sweep's files afresh). sweep.json keeps the latest parent
-run's overrides and, under `commands`, those of every parent exported into it (a sweep run as several commands). The files are sorted and
-written with fixed float precision, so re-exporting the same runs gives no diff.
+run's overrides and, under `commands`, those of every parent exported into it (a sweep run as several commands).
+The files are sorted and written with fixed float precision, so re-exporting the same runs gives no diff.
 """
 
 from __future__ import annotations
