@@ -87,6 +87,24 @@ def release() -> None:
         raise last
 
 
+@contextmanager
+def held() -> Iterator[None]:
+    """`hold` over the block, then `release` (raising a signal that arrived meanwhile). Inside an outer hold the
+    block changes nothing: the outer release raises it.
+
+    For writes to the tracking store: a signal raised inside MLflow's SQLAlchemy session can leave the sqlite
+    database locked or the client's connection pool stuck, so the KILLED status could not be written after it
+    (seen in tests/test_errors.py under load: "cannot mark run ... KILLED: database is locked")."""
+    if _holding:
+        yield
+        return
+    hold()
+    try:
+        yield
+    finally:
+        release()
+
+
 def install() -> dict[int, object] | None:
     """Make SIGTERM/SIGINT raise `Stopped` from now on; returns the previous handlers (None off the main thread,
     where Python cannot set handlers: the process's main thread then keeps its own)."""

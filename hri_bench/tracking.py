@@ -170,13 +170,15 @@ def _log_params(client: MlflowClient, run_id: str, params: Mapping[str, str]) ->
 
 
 class TrialLogger:
-    """Batched logging into one open run (each log_metric costs ~25 ms on sqlite: batch everything)."""
+    """Batched logging into one open run (each log_metric costs ~25 ms on sqlite: batch everything). Each write
+    holds SIGTERM/SIGINT until it is done (signals.held): a trial stopped mid-write could not mark its run KILLED."""
 
     def __init__(self, client: MlflowClient, run_id: str) -> None:
         self.client, self.run_id = client, run_id
 
     def params(self, params: Mapping[str, str]) -> None:
-        _log_params(self.client, self.run_id, params)
+        with signals.held():
+            _log_params(self.client, self.run_id, params)
 
     def metrics(self, values: Mapping[str, float], step: int = 0) -> None:
         self._log([(k, v, step) for k, v in values.items()])
@@ -188,21 +190,26 @@ class TrialLogger:
     def _log(self, entries: list[tuple[str, float, int]]) -> None:
         now = int(time.time() * 1000)
         items = [Metric(k, float(v), now, step) for k, v, step in entries]
-        for i in range(0, len(items), 500):  # MLflow's log_batch takes at most 1000 metrics
-            self.client.log_batch(self.run_id, metrics=items[i:i + 500])
+        with signals.held():
+            for i in range(0, len(items), 500):  # MLflow's log_batch takes at most 1000 metrics
+                self.client.log_batch(self.run_id, metrics=items[i:i + 500])
 
     def tags(self, tags: Mapping[str, str]) -> None:
-        self.client.log_batch(self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
+        with signals.held():
+            self.client.log_batch(self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
 
     def figure(self, fig: Any, name: str) -> None:
-        self.client.log_figure(self.run_id, fig, name)
+        with signals.held():
+            self.client.log_figure(self.run_id, fig, name)
 
     def text(self, text: str, name: str) -> None:
-        self.client.log_text(self.run_id, text, name)
+        with signals.held():
+            self.client.log_text(self.run_id, text, name)
 
     def artifacts(self, directory: str | os.PathLike, path: str) -> None:
         """A directory's files (e.g. a trained model) under artifact path `path`."""
-        self.client.log_artifacts(self.run_id, str(directory), path)
+        with signals.held():
+            self.client.log_artifacts(self.run_id, str(directory), path)
 
     def npz(self, arrays: Mapping[str, Any], name: str) -> None:
         """Numpy arrays (None values skipped) as one compressed .npz artifact."""
@@ -213,10 +220,12 @@ class TrialLogger:
         with tempfile.TemporaryDirectory() as d:
             path = os.path.join(d, name)
             np.savez_compressed(path, **{k: v for k, v in arrays.items() if v is not None})
-            self.client.log_artifact(self.run_id, path)
+            with signals.held():
+                self.client.log_artifact(self.run_id, path)
 
     def dict(self, data: Mapping, name: str) -> None:
-        self.client.log_dict(self.run_id, dict(data), name)
+        with signals.held():
+            self.client.log_dict(self.run_id, dict(data), name)
 
 
 @contextmanager

@@ -292,6 +292,36 @@ def test_a_signal_while_the_trials_run_is_being_created_still_ends_that_run_kill
     assert status == "KILLED" and _stop_reasons(tmp_path / "mlflow.db") == {run: "SIGTERM"}
 
 
+def test_a_signal_in_the_middle_of_a_store_write_waits_for_the_write_then_ends_the_run_killed(tmp_path, monkeypatch):
+    """SIGINT inside MLflow's write of a batch of params (under load, a test caught one there: the interrupted
+    session left the sqlite store locked, and the run could not be marked KILLED): the write completes, then
+    the signal stops the trial, and its run ends KILLED with every param of the batch."""
+    from mlflow.tracking import MlflowClient
+
+    from hri_bench import tracking
+    from hri_bench.signals import Stopped, stop_on_signals
+
+    log_batch, written = MlflowClient.log_batch, []
+
+    def signal_mid_write(self, run_id, metrics=(), params=(), tags=(), **kwargs):
+        if params:
+            os.kill(os.getpid(), signal.SIGINT)  # arrives while the batch is being written
+            time.sleep(0.05)
+        log_batch(self, run_id, metrics=metrics, params=params, tags=tags, **kwargs)
+        written.append(len(params))
+
+    monkeypatch.setattr(MlflowClient, "log_batch", signal_mid_write)
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    with pytest.raises(Stopped, match="SIGINT"):
+        with stop_on_signals(), tracking.trial_run(uri, "signals", "trial", {"trial_hash": "h"}) as log:
+            log.params({f"p{i}": str(i) for i in range(150)})  # two batches (100 + 50), both written
+            time.sleep(5)  # not reached
+    assert written[:2] == [100, 50]
+    [(run, status, _, _)] = trials(tmp_path / "mlflow.db")
+    assert status == "KILLED" and _stop_reasons(tmp_path / "mlflow.db") == {run: "SIGINT"}
+    assert len(MlflowClient(uri).get_run(run).data.params) == 150
+
+
 def _started(proc: subprocess.Popen, db: Path, cwd: Path, n: int = 1) -> None:
     """Wait until n trial runs are RUNNING."""
     deadline = time.monotonic() + 300
