@@ -4,7 +4,8 @@ figures and verdicts use (layout and conventions: results/README.md).
     python -m analysis.export                          # every sweep of the store, every scale -> results/
     python -m analysis.export --scale paper --sweeps s0,s0_ppo --out results
 
-A sweep's export is merged with what is already there: trials of the store replace exported ones with the same
+Every parent run of a sweep in the store is read, oldest first (a sweep run as several commands, or resumed), and
+its export is merged with what is already there: trials of the store replace exported ones with the same
 trial hash and the others stay, so a sweep continued on a new machine (whose store lacks the old trials)
 re-exports without losing them (`--replace` starts the sweep's files afresh). sweep.json keeps the latest parent
 run's overrides and, under `commands`, those of every parent exported into it (a sweep run as several commands).
@@ -208,13 +209,15 @@ def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool =
     return d, added
 
 
-def store_sweeps(uri: str, experiment: str) -> list[tuple[str, str]]:
-    """(sweep, scale) of every sweep parent run in the store, sorted."""
+def store_sweeps(uri: str, experiment: str) -> dict[tuple[str, str], list]:
+    """(sweep, scale) of every sweep parent run in the store, sorted -> its parent runs, oldest first."""
     from hri_bench import tracking
 
-    found = {(p.tags["sweep"], p.tags.get("scale", "")) for p in tracking.sweep_parents(uri, experiment)
-             if p.tags.get("sweep")}
-    return sorted(found)
+    found: dict[tuple[str, str], list] = {}
+    for p in reversed(tracking.sweep_parents(uri, experiment)):  # the store lists the latest first
+        if p.tags.get("sweep"):
+            found.setdefault((p.tags["sweep"], p.tags.get("scale", "")), []).append(p)
+    return dict(sorted(found.items(), key=lambda kv: kv[0]))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -230,17 +233,22 @@ def main(argv: list[str] | None = None) -> int:
     from hri_bench import tracking
 
     uri = tracking.tracking_uri(args.tracking_uri)
-    todo = [(s, sc) for s, sc in store_sweeps(uri, args.experiment)
-            if (args.scale is None or sc == args.scale) and (args.sweeps is None or s in args.sweeps)]
+    todo = {(s, sc): parents for (s, sc), parents in store_sweeps(uri, args.experiment).items()
+            if (args.scale is None or sc == args.scale) and (args.sweeps is None or s in args.sweeps)}
     if not todo:
         print(f"analysis.export: error: no such sweep in {uri} (experiment {args.experiment})", file=sys.stderr)
         return 1
-    for name, scale in todo:
-        runs = load_sweep(uri, args.experiment, name, scale)
-        d, added = write_sweep(runs, args.out, uri, args.replace)
+    for (name, scale), parents in todo.items():
+        # Every parent run, oldest first (a sweep run as several commands, or resumed): a trial a later parent
+        # ran again replaces the earlier one, as on re-export; the latest parent's status is the sweep's.
+        added, finished = 0, set()
+        for i, parent in enumerate(parents):
+            runs = load_sweep(uri, args.experiment, name, scale, parent)
+            d, n = write_sweep(runs, args.out, uri, args.replace and i == 0)
+            added, finished = added + n, finished | set(runs.frame["trial_hash"])
         note = "" if runs.complete else f"; incomplete in the store ({runs.unfinished} unfinished trial(s))"
-        print(f"analysis.export: {name} ({scale}): {len(runs.frame)} finished trial(s) in the store, "
-              f"{added} new to the export -> {d}{note}")
+        print(f"analysis.export: {name} ({scale}): {len(finished)} finished trial(s) in the store "
+              f"({len(parents)} parent run(s)), {added} new to the export -> {d}{note}")
     return 0
 
 

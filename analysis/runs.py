@@ -12,8 +12,12 @@ import json
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pandas as pd
+
+if TYPE_CHECKING:
+    from hri_bench.tracking import RunInfo
 
 IDENTITY = ["learner", "human", "train_human", "scenario", "n_samples", "seed", "sweep", "scale", "trial_hash"]
 COLUMNS = ["run_id", "status", *IDENTITY]
@@ -82,11 +86,12 @@ class SweepRuns:
         return self.parent_status == "FINISHED" and self.unfinished == 0
 
 
-def load_sweep(uri: str, experiment: str, name: str, scale: str) -> SweepRuns:
-    """The FINISHED trials of the latest `name` sweep at `scale` in the store (an empty frame if it never ran)."""
+def load_sweep(uri: str, experiment: str, name: str, scale: str, parent: RunInfo | None = None) -> SweepRuns:
+    """The FINISHED trials of the latest `name` sweep at `scale` in the store (an empty frame if it never ran),
+    or of the parent run `parent` of it."""
     from hri_bench import tracking
 
-    parent = tracking.latest_sweep(uri, experiment, name, scale)
+    parent = parent or tracking.latest_sweep(uri, experiment, name, scale)
     if parent is None:
         return SweepRuns(name, scale)
     raw = tracking.runs_frame(uri, sorted(set(tracking.sweep_members(parent).values())))

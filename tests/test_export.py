@@ -141,6 +141,31 @@ def test_a_sweep_continues_on_a_new_machine_from_the_export(store, tmp_path):
     assert export.load_export(results, "s0", "smoke").frame["seed"].tolist() == [2]
 
 
+@pytest.mark.e2e
+def test_an_export_holds_every_parent_run_of_a_sweep_not_only_the_latest(store, tmp_path):
+    """A sweep run as two commands (two parent runs in one store, e.g. a subset, then more learners): one export
+    holds the trials of both, the latest parent's run id and both commands."""
+    import shutil
+
+    from hri_bench import tracking
+
+    db = tmp_path / "mlflow.db"
+    shutil.copy(store.removeprefix("sqlite:///"), db)  # the store's parent run of two cv trials, then one more
+    uri = f"sqlite:///{db}"
+    parent = tracking.start_parent(uri, "hri_bench", "sweep s0 | smoke", {"sweep.overrides": "+sweep=s0 learner=tom"},
+                                   {"sweep": "s0", "scale": "smoke"})
+    _log_trial(uri, parent, "tom", 2, [-30.0, -31.0, -29.0])
+    tracking.end_parent(uri, parent)
+    results = tmp_path / "results"
+    assert export.main(["--tracking-uri", uri, "--out", str(results)]) == 0
+    merged = export.load_export(results, "s0", "smoke")
+    assert sorted(zip(merged.frame["learner"], merged.frame["seed"], strict=True)) == [
+        ("constant_velocity", 0), ("constant_velocity", 1), ("tom", 2)]
+    meta = json.loads((results / "smoke" / "s0" / "sweep.json").read_text())
+    assert meta["parent_run_id"] == parent and meta["commands"][-1] == ["+sweep=s0", "learner=tom"]
+    assert len(meta["commands"]) == 2
+
+
 # --- the verdict table from an export ----------------------------------------------------------------------------
 
 def synthetic_export(results: Path, means: dict[tuple[str, int], float], seeds: int = 5, episodes: int = 20,
