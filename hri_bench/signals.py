@@ -90,7 +90,7 @@ def release() -> None:
 @contextmanager
 def held() -> Iterator[None]:
     """`hold` over the block, then `release` (raising a signal that arrived meanwhile). Inside an outer hold the
-    block changes nothing: the outer release raises it.
+    block changes nothing: the outer release raises it. Also a decorator (`@held()`), for a function that writes.
 
     For writes to the tracking store: a signal raised inside MLflow's SQLAlchemy session can leave the sqlite
     database locked or the client's connection pool stuck, so the KILLED status could not be written after it

@@ -176,9 +176,9 @@ class TrialLogger:
     def __init__(self, client: MlflowClient, run_id: str) -> None:
         self.client, self.run_id = client, run_id
 
+    @signals.held()
     def params(self, params: Mapping[str, str]) -> None:
-        with signals.held():
-            _log_params(self.client, self.run_id, params)
+        _log_params(self.client, self.run_id, params)
 
     def metrics(self, values: Mapping[str, float], step: int = 0) -> None:
         self._log([(k, v, step) for k, v in values.items()])
@@ -187,30 +187,31 @@ class TrialLogger:
         """One metric over steps 0..n-1 (e.g. the reward of each test episode), in one call."""
         self._log([(key, v, i) for i, v in enumerate(values)])
 
+    @signals.held()
     def _log(self, entries: list[tuple[str, float, int]]) -> None:
         now = int(time.time() * 1000)
         items = [Metric(k, float(v), now, step) for k, v, step in entries]
-        with signals.held():
-            for i in range(0, len(items), 500):  # MLflow's log_batch takes at most 1000 metrics
-                self.client.log_batch(self.run_id, metrics=items[i:i + 500])
+        for i in range(0, len(items), 500):  # MLflow's log_batch takes at most 1000 metrics
+            self.client.log_batch(self.run_id, metrics=items[i:i + 500])
 
+    @signals.held()
     def tags(self, tags: Mapping[str, str]) -> None:
-        with signals.held():
-            self.client.log_batch(self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
+        self.client.log_batch(self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
 
+    @signals.held()
     def figure(self, fig: Any, name: str) -> None:
-        with signals.held():
-            self.client.log_figure(self.run_id, fig, name)
+        self.client.log_figure(self.run_id, fig, name)
 
+    @signals.held()
     def text(self, text: str, name: str) -> None:
-        with signals.held():
-            self.client.log_text(self.run_id, text, name)
+        self.client.log_text(self.run_id, text, name)
 
+    @signals.held()
     def artifacts(self, directory: str | os.PathLike, path: str) -> None:
         """A directory's files (e.g. a trained model) under artifact path `path`."""
-        with signals.held():
-            self.client.log_artifacts(self.run_id, str(directory), path)
+        self.client.log_artifacts(self.run_id, str(directory), path)
 
+    @signals.held()
     def npz(self, arrays: Mapping[str, Any], name: str) -> None:
         """Numpy arrays (None values skipped) as one compressed .npz artifact."""
         import tempfile
@@ -220,12 +221,11 @@ class TrialLogger:
         with tempfile.TemporaryDirectory() as d:
             path = os.path.join(d, name)
             np.savez_compressed(path, **{k: v for k, v in arrays.items() if v is not None})
-            with signals.held():
-                self.client.log_artifact(self.run_id, path)
+            self.client.log_artifact(self.run_id, path)
 
+    @signals.held()
     def dict(self, data: Mapping, name: str) -> None:
-        with signals.held():
-            self.client.log_dict(self.run_id, dict(data), name)
+        self.client.log_dict(self.run_id, dict(data), name)
 
 
 @contextmanager
@@ -319,12 +319,14 @@ def find_finished(uri: str, experiment: str, trial_hash: str) -> RunInfo | None:
     return found[0] if found else None
 
 
+@signals.held()  # written inside a running trial: as TrialLogger's writes
 def note_trial(uri: str, parent: str | None, trial_hash: str, run_id: str) -> None:
     """Record on the sweep's parent run (if any) which run holds this trial: run here, or skipped as finished."""
     if parent:
         MlflowClient(uri).set_tag(parent, TRIAL_TAG + trial_hash, run_id)
 
 
+@signals.held()
 def note_exported(uri: str, parent: str | None, trial_hash: str, where: str) -> None:
     """Record on the sweep's parent run (if any) that this trial was skipped as finished in a committed export."""
     if parent:
