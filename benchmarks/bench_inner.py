@@ -28,6 +28,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import cProfile  # noqa: E402
+import io  # noqa: E402
 import json  # noqa: E402
 import pstats  # noqa: E402
 import sys  # noqa: E402
@@ -125,7 +126,7 @@ def profile_parts(planner, model, st: bp.State) -> tuple[dict, float, str]:
     solve = next(ct for (file, _l, func), (_cc, _nc, _tt, ct, _c) in stats.stats.items()
                  if func == "solve" and file.endswith("best_response.py"))
     parts["(of the total: inside BestResponse.solve)"] = solve
-    buf = __import__("io").StringIO()
+    buf = io.StringIO()
     pstats.Stats(prof, stream=buf).sort_stats("tottime").print_stats(12)
     return parts, total, buf.getvalue()
 
