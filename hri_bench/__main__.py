@@ -102,7 +102,7 @@ def single_trial(resolved: dict[str, Any]) -> float:
     except CONFIG_ERRORS as e:
         _fail(_message(e), 2)
     from hri_bench import tracking  # mlflow imports in ~2 s: only once the config is known to be good
-    from hri_bench.resume import trial_hash
+    from hri_bench.resume import trial_hash, variant
     from hri_bench.trial import run_trial
 
     uri, experiment = tracking.tracking_uri(resolved["tracking"]["uri"]), resolved["tracking"]["experiment"]
@@ -111,8 +111,9 @@ def single_trial(resolved: dict[str, Any]) -> float:
     except ConfigError as e:
         _fail(str(e), 2)
     name, key = run_name(resolved), trial_hash(resolved)
+    shown_name = run_name(resolved, variant(HydraConfig.get().overrides.task))  # the MLflow run's, with its variant
     try:
-        with stop_on_signals(), tracking.trial_run(uri, experiment, name, _tags(resolved, key),
+        with stop_on_signals(), tracking.trial_run(uri, experiment, shown_name, _tags(resolved, key),
                                                    resolved["tracking"].get("parent_run")) as log:
             log.params(tracking.flatten(resolved))
             log.text(OmegaConf.to_yaml(OmegaConf.create(resolved)), "config.yaml")
@@ -129,7 +130,7 @@ def single_trial(resolved: dict[str, Any]) -> float:
 def sweep_trial(resolved: dict[str, Any]) -> float:
     """One trial of a sweep: skipped if finished before, else a child run; a bad value fails only this trial."""
     from hri_bench import tracking
-    from hri_bench.resume import exported_trials, trial_hash
+    from hri_bench.resume import exported_trials, trial_hash, variant
     from hri_bench.trial import build_setup, run_name, run_trial
     from hri_bench.validation import check_cache_dir
 
@@ -137,6 +138,7 @@ def sweep_trial(resolved: dict[str, Any]) -> float:
     track = resolved["tracking"]
     uri, experiment, parent = tracking.tracking_uri(track["uri"]), track["experiment"], track.get("parent_run")
     name, key = run_name(resolved), trial_hash(resolved)
+    shown_name = run_name(resolved, variant(HydraConfig.get().overrides.task))  # the MLflow run's, with its variant
     if resolved.get("resume", True):
         done = tracking.find_finished(uri, experiment, key)
         if done is not None:
@@ -151,7 +153,7 @@ def sweep_trial(resolved: dict[str, Any]) -> float:
                   f"(test_reward {exported.test_reward:.3f})")
             return exported.test_reward
     try:
-        with stop_on_signals(), tracking.trial_run(uri, experiment, name, _tags(resolved, key), parent) as log:
+        with stop_on_signals(), tracking.trial_run(uri, experiment, shown_name, _tags(resolved, key), parent) as log:
             tracking.note_trial(uri, parent, key, log.run_id)
             log.params(tracking.flatten(resolved))
             log.text(OmegaConf.to_yaml(OmegaConf.create(resolved)), "config.yaml")

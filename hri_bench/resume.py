@@ -11,7 +11,7 @@ against is the same trial as the s0 one.
 from __future__ import annotations
 
 import csv
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -36,9 +36,26 @@ def trial_hash(cfg: Mapping[str, Any]) -> str:
     return spec_key(keep)
 
 
+VARIANT_ROOTS = ("scenario", "human", "learner", "planner", "data", "train_human")  # a trial's config groups
+
+
+def variant(overrides: Sequence[str]) -> list[str]:
+    """The command-line overrides that make a trial a variant beyond what its run name shows (learner, human,
+    n, seed, scenario): a setting inside a config group, e.g. an ablation's `planner.horizon=5`, or the
+    number of test episodes. Run names end with them, so that two arms of an ablation differ in the UI."""
+    def varies(key: str) -> bool:
+        return ("." in key and key.split(".", 1)[0] in VARIANT_ROOTS) or key == "n_test_episodes"
+
+    plain = [o.lstrip("+~") for o in overrides]
+    return [o for o in plain if varies(o.split("=", 1)[0])]
+
+
 def failure_line(name: str, overrides: str, error: str, status: str = "failed") -> str:
-    """One line naming a trial that failed or was killed (run name and its sweep overrides) and why."""
+    """One line naming a trial that failed or was killed (run name and its sweep overrides) and why; the
+    name's variant parts are left out, as the overrides show them."""
     error = " ".join(error.split()) or "no error recorded (killed?)"
+    shown = set(variant(overrides.split()))
+    name = " | ".join(p for p in name.split(" | ") if p not in shown) if name else name
     where = f"{name} [{overrides}]" if name and overrides else name or f"[{overrides}]"
     return f"hri_bench: trial {status}: {where}: {error[:300]}"
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -36,14 +36,16 @@ class TrialResult:
     model_dir: Path | None = None
 
 
-def run_name(cfg: Mapping) -> str:
-    """Readable run name: learner | human (| trained on another human) | n | seed."""
+def run_name(cfg: Mapping, variant: Sequence[str] = ()) -> str:
+    """Readable run name: learner | human (| trained on another human) | n | seed (| scenario), then the
+    overrides that make a variant of it (e.g. an ablation's `planner.horizon=5`), which the name would hide."""
     human = cfg["human"]["name"]
     if cfg.get("train_human"):
         human = f"{human} (trained on {cfg['train_human']['name']})"
     name = f"{cfg['learner']['name']} | {human} | n={cfg['n_samples']} | seed={cfg['seed']}"
     scenario = cfg["scenario"]["name"]
-    return name if scenario == "merge" else f"{name} | {scenario}"
+    parts = [name] + ([scenario] if scenario != "merge" else []) + list(variant)
+    return " | ".join(parts)
 
 
 def build_setup(cfg: Mapping) -> TrialSetup:

@@ -62,7 +62,9 @@ def test_one_trial_logs_config_metrics_and_plot_to_a_local_sqlite_store(tmp_path
     assert "test_reward" in res.stdout
     db = tmp_path / "mlflow.db"
     [(name, status, parent)] = _runs(db)
-    assert name == "constant_velocity | default | n=0 | seed=0" and status == "FINISHED" and parent is None
+    # the name shows what makes this run a variant of the default trial: the overrides inside config groups
+    assert name == ("constant_velocity | default | n=0 | seed=0 | n_test_episodes=2 | scenario.episode_steps=3 | "
+                    "planner.starts=[warm] | planner.outer_max_iter=5") and status == "FINISHED" and parent is None
     with sqlite3.connect(db) as c:
         metrics = {k for (k,) in c.execute("SELECT DISTINCT key FROM metrics")}
         params = dict(c.execute("SELECT key, value FROM params"))

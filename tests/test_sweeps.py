@@ -14,7 +14,8 @@ import pytest
 from helpers import ROOT, SWEEP_TRIAL, cli, cli_background, cli_here, composed, parents, trials, trials_so_far
 from omegaconf import OmegaConf
 
-from hri_bench.resume import trial_hash
+from hri_bench.resume import failure_line, trial_hash, variant
+from hri_bench.trial import run_name
 
 SWEEPS = sorted(p.stem for p in (ROOT / "sweeps" / "sweep").glob("*.yaml"))
 FAST = SWEEP_TRIAL
@@ -188,3 +189,18 @@ def test_submitit_local_launcher_runs_a_sweep(tmp_path):
     [(parent, status)] = parents(db)
     assert status == "FINISHED"
     assert sorted((s, p) for _, s, _, p in trials(db)) == [("FINISHED", parent)] * 2
+
+
+def test_the_arms_of_an_ablation_get_run_names_that_tell_them_apart():
+    overrides = ["+sweep=ablation_horizon", "scale=paper", "human=aggressive", "planner.horizon=5", "learner=tom",
+                 "n_samples=2000", "seed=3", "tracking.uri=sqlite:///x.db", "cache_dir=/tmp/c"]
+    assert variant(overrides) == ["planner.horizon=5"]  # identity keys are in the name already, paths are not trial settings
+    cfg = composed(*overrides[2:7])
+    name = run_name(cfg, variant(overrides))
+    assert name == "tom | aggressive | n=2000 | seed=3 | planner.horizon=5"
+    assert run_name(composed(*overrides[2:3], "planner.horizon=10", *overrides[4:7]),
+                    variant(["planner.horizon=10"])) != name
+    # a failure line shows the overrides in brackets, so the name does not repeat them
+    line = failure_line(name, "human=aggressive planner.horizon=5 learner=tom n_samples=2000 seed=3", "boom")
+    assert line == ("hri_bench: trial failed: tom | aggressive | n=2000 | seed=3 "
+                    "[human=aggressive planner.horizon=5 learner=tom n_samples=2000 seed=3]: boom")
