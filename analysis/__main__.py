@@ -25,7 +25,7 @@ import pandas as pd
 
 from analysis import export, runner
 from analysis.figures import Figure, select, sweeps_of
-from analysis.runs import SweepRuns, load_sweep
+from analysis.runs import SweepRuns, load_sweep, load_sweep_parents
 from analysis.stats import summarize
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -58,10 +58,10 @@ def in_export(name: str, args: argparse.Namespace) -> bool:
 
 
 def sweep_runs(name: str, args: argparse.Namespace, uri: str) -> SweepRuns:
-    """The sweep's trials from the export if it has them, else from the store."""
+    """The sweep's trials from the export if it has them, else from the store (every parent run of it)."""
     if in_export(name, args):
         return export.load_export(args.results, name, args.scale)
-    return load_sweep(uri, args.experiment, name, args.scale)
+    return load_sweep_parents(uri, args.experiment, name, args.scale)
 
 
 def run_sweeps(names: list[str], args: argparse.Namespace, uri: str) -> list[str]:

@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import OmegaConf
 
-from analysis.runs import COLUMNS, EPISODE_REWARDS, IDENTITY, SweepRuns, load_sweep, with_episode_rewards
+from analysis.runs import COLUMNS, EPISODE_REWARDS, IDENTITY, SweepRuns, load_sweep, merged, with_episode_rewards
 from hri_bench.resume import EXPORT_TRIALS, NOT_RESULT_KEYS
 
 if TYPE_CHECKING:  # light imports (torch, matplotlib only where drawn)
@@ -86,7 +86,8 @@ def load_export(results: Path, name: str, scale: str) -> SweepRuns:
     episodes = episodes.merge(trials[["trial_hash", "run_id"]], on="trial_hash").drop(columns="trial_hash")
     episodes = episodes[["run_id", *[c for c in episodes.columns if c != "run_id"]]]
     return SweepRuns(name, scale, meta.get("parent_run_id"), meta.get("parent_status"), meta.get("overrides", []),
-                     with_episode_rewards(frame, episodes), int(meta.get("unfinished", 0)), episodes, params, str(d))
+                     with_episode_rewards(frame, episodes), int(meta.get("unfinished", 0)), episodes, params, str(d),
+                     meta.get("commands", []))
 
 
 class ExportEpisodes:
@@ -197,9 +198,13 @@ def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool =
     table = trials[["run_id", *IDENTITY, *[c for c in params if c not in constant], *metrics]]
     table.to_csv(d / TRIALS, index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
     episodes.to_csv(d / EPISODES, index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
-    overrides = [o for o in runs.overrides if not o.lstrip("+").startswith(SKIPPED_PARAMS)]
-    if overrides not in commands:  # every command whose trials the export holds, the first first
-        commands = [*commands, overrides]
+    def kept(command: list[str]) -> list[str]:
+        return [o for o in command if not o.lstrip("+").startswith(SKIPPED_PARAMS)]
+
+    overrides = kept(runs.overrides)
+    for command in map(kept, runs.commands or [runs.overrides]):  # every command whose trials the export holds
+        if command not in commands:
+            commands = [*commands, command]
     meta = {"sweep": runs.name, "scale": runs.scale, "parent_run_id": runs.parent_id,
             "parent_status": runs.parent_status, "overrides": overrides, "commands": commands, "trials": len(trials),
             "unfinished": runs.unfinished, "complete": runs.complete,
@@ -241,11 +246,9 @@ def main(argv: list[str] | None = None) -> int:
     for (name, scale), parents in todo.items():
         # Every parent run, oldest first (a sweep run as several commands, or resumed): a trial a later parent
         # ran again replaces the earlier one, as on re-export; the latest parent's status is the sweep's.
-        added, finished = 0, set()
-        for i, parent in enumerate(parents):
-            runs = load_sweep(uri, args.experiment, name, scale, parent)
-            d, n = write_sweep(runs, args.out, uri, args.replace and i == 0)
-            added, finished = added + n, finished | set(runs.frame["trial_hash"])
+        runs = merged([load_sweep(uri, args.experiment, name, scale, parent) for parent in parents])
+        d, added = write_sweep(runs, args.out, uri, args.replace)
+        finished = set(runs.frame["trial_hash"])
         note = "" if runs.complete else f"; incomplete in the store ({runs.unfinished} unfinished trial(s))"
         print(f"analysis.export: {name} ({scale}): {len(finished)} finished trial(s) in the store "
               f"({len(parents)} parent run(s)), {added} new to the export -> {d}{note}")

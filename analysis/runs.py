@@ -1,8 +1,9 @@
 """MLflow runs -> one pandas DataFrame with a row per trial (identity columns, then its metrics, then its
 per-episode rewards), beside the long table of its per-episode measures and its params.
 
-A sweep's trials are the runs its latest parent run lists (`trial.<hash>` tags): the ones it ran and
-the ones a resumed sweep skipped because an earlier run had finished them. Only FINISHED runs count.
+A parent run's trials are the runs it lists (`trial.<hash>` tags): the ones it ran and the ones a resumed
+sweep skipped because an earlier run had finished them. A sweep's trials are those of all its parent runs (a
+sweep run as several commands has one per command). Only FINISHED runs count.
 The same frames come from an export of the store (analysis/export.py), so every figure works on either.
 """
 
@@ -68,7 +69,8 @@ def with_episode_rewards(frame: pd.DataFrame, episodes: pd.DataFrame) -> pd.Data
 
 @dataclass
 class SweepRuns:
-    """The trials of a sweep's latest parent run at one scale (from the store, or from an export)."""
+    """The trials of a sweep at one scale (from the store, or from an export): of one parent run, or merged over
+    several (`merged`); parent_id, parent_status and overrides are the latest parent's, `commands` every one's."""
 
     name: str
     scale: str
@@ -80,6 +82,7 @@ class SweepRuns:
     episodes: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=["run_id", "episode", "reward"]))
     params: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=["run_id"]))  # run_id, params.<key>...
     source: str = "store"  # or the export directory the sweep was read from
+    commands: list[list[str]] = field(default_factory=list)  # overrides of each parent run read, oldest first
 
     @property
     def complete(self) -> bool:
@@ -103,4 +106,38 @@ def load_sweep(uri: str, experiment: str, name: str, scale: str, parent: RunInfo
     params = params[params["run_id"].isin(finished["run_id"])].reset_index(drop=True)
     overrides = parent.params.get("sweep.overrides", "").split()
     return SweepRuns(name, scale, parent.run_id, parent.status, overrides, with_episode_rewards(finished, episodes),
-                     len(frame) - len(finished), episodes, params)
+                     len(frame) - len(finished), episodes, params, commands=[overrides])
+
+
+def merged(parts: list[SweepRuns]) -> SweepRuns:
+    """One sweep from its parent runs' trials, oldest first: a trial (hash) a later parent ran again replaces
+    the earlier one; status, overrides and unfinished count are the latest parent's."""
+    last = parts[-1]
+    frames = [p.frame for p in reversed(parts) if not p.frame.empty]  # the latest first: its rows are kept
+    if not frames:
+        return last
+    frame = pd.concat(frames, ignore_index=True)
+    frame = frame[frame["trial_hash"].isna() | ~frame.duplicated("trial_hash")].drop_duplicates("run_id")
+    kept = set(frame["run_id"])
+    episodes = pd.concat([p.episodes for p in parts if not p.episodes.empty], ignore_index=True)
+    episodes = episodes[episodes["run_id"].isin(kept)].drop_duplicates(["run_id", "episode"])
+    params = pd.concat([p.params for p in parts if not p.params.empty] or [last.params], ignore_index=True)
+    params = params[params["run_id"].isin(kept)].drop_duplicates("run_id")
+    commands: list[list[str]] = []
+    for p in parts:
+        commands += [c for c in p.commands if c not in commands]
+    return SweepRuns(last.name, last.scale, last.parent_id, last.parent_status, last.overrides,
+                     frame.reset_index(drop=True), last.unfinished, episodes.reset_index(drop=True),
+                     params.reset_index(drop=True), commands=commands)
+
+
+def load_sweep_parents(uri: str, experiment: str, name: str, scale: str) -> SweepRuns:
+    """The FINISHED trials of every parent run of the `name` sweep at `scale` in the store, merged (`merged`);
+    an empty frame if it never ran."""
+    from hri_bench import tracking
+
+    parents = [p for p in reversed(tracking.sweep_parents(uri, experiment))  # the store lists the latest first
+               if p.tags.get("sweep") == name and p.tags.get("scale", "") == scale]
+    if not parents:
+        return SweepRuns(name, scale)
+    return merged([load_sweep(uri, experiment, name, scale, p) for p in parents])

@@ -16,7 +16,7 @@ from omegaconf import OmegaConf
 
 from analysis import __main__ as analysis_cli
 from analysis import export, verdicts
-from analysis.runs import COLUMNS, SweepRuns, load_sweep, with_episode_rewards
+from analysis.runs import COLUMNS, SweepRuns, load_sweep, load_sweep_parents, with_episode_rewards
 from hri_bench.resume import exported_trials
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -164,6 +164,10 @@ def test_an_export_holds_every_parent_run_of_a_sweep_not_only_the_latest(store, 
     meta = json.loads((results / "smoke" / "s0" / "sweep.json").read_text())
     assert meta["parent_run_id"] == parent and meta["commands"][-1] == ["+sweep=s0", "learner=tom"]
     assert len(meta["commands"]) == 2
+    # the figures drawn from the store (python -m analysis --from-store) read both parent runs as well
+    from_store = load_sweep_parents(uri, "hri_bench", "s0", "smoke")
+    assert sorted(from_store.frame["trial_hash"]) == sorted(merged.frame["trial_hash"])
+    assert from_store.parent_id == parent and len(from_store.episodes) == len(merged.episodes)
 
 
 # --- the verdict table from an export ----------------------------------------------------------------------------
