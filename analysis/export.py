@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import OmegaConf
 
-from analysis.runs import COLUMNS, EPISODE_REWARDS, IDENTITY, SweepRuns, load_sweep, merged, with_episode_rewards
+from analysis.runs import COLUMNS, EPISODE_REWARDS, IDENTITY, SweepRuns, load_parents, with_episode_rewards
 from hri_bench.resume import EXPORT_TRIALS, NOT_RESULT_KEYS
 
 if TYPE_CHECKING:  # light imports (torch, matplotlib only where drawn)
@@ -246,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
     for (name, scale), parents in todo.items():
         # Every parent run, oldest first (a sweep run as several commands, or resumed): a trial a later parent
         # ran again replaces the earlier one, as on re-export; the latest parent's status is the sweep's.
-        runs = merged([load_sweep(uri, args.experiment, name, scale, parent) for parent in parents])
+        runs = load_parents(uri, name, scale, parents)
         d, added = write_sweep(runs, args.out, uri, args.replace)
         finished = set(runs.frame["trial_hash"])
         note = "" if runs.complete else f"; incomplete in the store ({runs.unfinished} unfinished trial(s))"

@@ -69,8 +69,8 @@ def with_episode_rewards(frame: pd.DataFrame, episodes: pd.DataFrame) -> pd.Data
 
 @dataclass
 class SweepRuns:
-    """The trials of a sweep at one scale (from the store, or from an export): of one parent run, or merged over
-    several (`merged`); parent_id, parent_status and overrides are the latest parent's, `commands` every one's."""
+    """The trials of a sweep at one scale (from the store, or from an export): of one parent run, or of several
+    (`load_parents`); parent_id, parent_status and overrides are the latest parent's, `commands` every one's."""
 
     name: str
     scale: str
@@ -95,49 +95,42 @@ def load_sweep(uri: str, experiment: str, name: str, scale: str, parent: RunInfo
     from hri_bench import tracking
 
     parent = parent or tracking.latest_sweep(uri, experiment, name, scale)
-    if parent is None:
+    return load_parents(uri, name, scale, [parent] if parent is not None else [])
+
+
+def load_sweep_parents(uri: str, experiment: str, name: str, scale: str) -> SweepRuns:
+    """The FINISHED trials of every parent run of the `name` sweep at `scale` in the store (a sweep run as
+    several commands, or resumed), as `load_parents` merges them; an empty frame if it never ran."""
+    from hri_bench import tracking
+
+    parents = [p for p in reversed(tracking.sweep_parents(uri, experiment))  # the store lists the latest first
+               if p.tags.get("sweep") == name and p.tags.get("scale", "") == scale]
+    return load_parents(uri, name, scale, parents)
+
+
+def load_parents(uri: str, name: str, scale: str, parents: list[RunInfo]) -> SweepRuns:
+    """The trials the parent runs list, oldest parent first: a trial (hash) a later parent lists again (it ran
+    it again, or skipped it as finished) is the later parent's run. Status and overrides are the latest
+    parent's, `commands` every parent's; `unfinished` counts the trials whose run is not FINISHED."""
+    from hri_bench import tracking
+
+    if not parents:
         return SweepRuns(name, scale)
-    raw = tracking.runs_frame(uri, sorted(set(tracking.sweep_members(parent).values())))
+    members: dict[str, str] = {}
+    commands: list[list[str]] = []
+    for p in parents:
+        members.update(tracking.sweep_members(p))
+        command = p.params.get("sweep.overrides", "").split()
+        if command not in commands:
+            commands.append(command)
+    raw = tracking.runs_frame(uri, sorted(set(members.values())))
     frame = tidy(raw)
     finished = frame[frame["status"] == "FINISHED"].reset_index(drop=True)
     episodes = episode_table(uri, finished["run_id"].tolist())
     params = raw[["run_id", *sorted(c for c in raw.columns if c.startswith("params."))]] if not raw.empty else \
         pd.DataFrame(columns=["run_id"])
     params = params[params["run_id"].isin(finished["run_id"])].reset_index(drop=True)
-    overrides = parent.params.get("sweep.overrides", "").split()
-    return SweepRuns(name, scale, parent.run_id, parent.status, overrides, with_episode_rewards(finished, episodes),
-                     len(frame) - len(finished), episodes, params, commands=[overrides])
-
-
-def merged(parts: list[SweepRuns]) -> SweepRuns:
-    """One sweep from its parent runs' trials, oldest first: a trial (hash) a later parent ran again replaces
-    the earlier one; status, overrides and unfinished count are the latest parent's."""
-    last = parts[-1]
-    frames = [p.frame for p in reversed(parts) if not p.frame.empty]  # the latest first: its rows are kept
-    if not frames:
-        return last
-    frame = pd.concat(frames, ignore_index=True)
-    frame = frame[frame["trial_hash"].isna() | ~frame.duplicated("trial_hash")].drop_duplicates("run_id")
-    kept = set(frame["run_id"])
-    episodes = pd.concat([p.episodes for p in parts if not p.episodes.empty], ignore_index=True)
-    episodes = episodes[episodes["run_id"].isin(kept)].drop_duplicates(["run_id", "episode"])
-    params = pd.concat([p.params for p in parts if not p.params.empty] or [last.params], ignore_index=True)
-    params = params[params["run_id"].isin(kept)].drop_duplicates("run_id")
-    commands: list[list[str]] = []
-    for p in parts:
-        commands += [c for c in p.commands if c not in commands]
-    return SweepRuns(last.name, last.scale, last.parent_id, last.parent_status, last.overrides,
-                     frame.reset_index(drop=True), last.unfinished, episodes.reset_index(drop=True),
-                     params.reset_index(drop=True), commands=commands)
-
-
-def load_sweep_parents(uri: str, experiment: str, name: str, scale: str) -> SweepRuns:
-    """The FINISHED trials of every parent run of the `name` sweep at `scale` in the store, merged (`merged`);
-    an empty frame if it never ran."""
-    from hri_bench import tracking
-
-    parents = [p for p in reversed(tracking.sweep_parents(uri, experiment))  # the store lists the latest first
-               if p.tags.get("sweep") == name and p.tags.get("scale", "") == scale]
-    if not parents:
-        return SweepRuns(name, scale)
-    return merged([load_sweep(uri, experiment, name, scale, p) for p in parents])
+    last = parents[-1]
+    overrides = last.params.get("sweep.overrides", "").split()
+    return SweepRuns(name, scale, last.run_id, last.status, overrides, with_episode_rewards(finished, episodes),
+                     len(frame) - len(finished), episodes, params, commands=commands)

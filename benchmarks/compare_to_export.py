@@ -4,7 +4,8 @@ export's trials on the new code into a fresh store and cache, then run this).
 
     python benchmarks/compare_to_export.py --store sqlite:////tmp/after/mlflow.db --sweep s0 [--scale paper]
 
-The rerun is the store's latest sweep of that name and scale (analysis.runs.load_sweep, as the figures read it).
+The rerun is every parent run of that sweep and scale in the store (analysis.runs.load_sweep_parents, as the
+figures read it).
 
 Prints, per trial, test_reward before (export) and after (store), the largest per-episode reward difference and
 whether every episode's outcome (merged in front) is the same. The export keeps 10 significant digits
@@ -23,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from analysis import export  # noqa: E402
-from analysis.runs import load_sweep  # noqa: E402
+from analysis.runs import load_sweep_parents  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -35,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--results", type=Path, default=export.RESULTS)
     args = p.parse_args(argv)
     _, trials, episodes = export._read(export.sweep_dir(args.results, args.scale, args.sweep))
-    rerun = load_sweep(args.store, args.experiment, args.sweep, args.scale)  # the store's latest such sweep
+    rerun = load_sweep_parents(args.store, args.experiment, args.sweep, args.scale)
     for t in rerun.frame.itertuples():
         sel = trials[(trials["learner"] == t.learner) & (trials["human"] == t.human) & (trials["n_samples"] == t.n_samples)
                      & (trials["seed"] == t.seed)]

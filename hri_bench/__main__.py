@@ -111,7 +111,7 @@ def single_trial(resolved: dict[str, Any]) -> float:
     except ConfigError as e:
         _fail(str(e), 2)
     name, key = run_name(resolved), trial_hash(resolved)
-    shown_name = run_name(resolved, variant(HydraConfig.get().overrides.task))  # the MLflow run's, with its variant
+    shown_name = run_name(resolved, variant(HydraConfig.get().overrides.task))[:250]  # MLflow's name limit
     try:
         with stop_on_signals(), tracking.trial_run(uri, experiment, shown_name, _tags(resolved, key),
                                                    resolved["tracking"].get("parent_run")) as log:
@@ -124,7 +124,7 @@ def single_trial(resolved: dict[str, Any]) -> float:
         if FULL_ERROR:
             raise
         _fail(f"{name}: {type(e).__name__}: {_message(e)}", 1)
-    return _summary(name, result.summary)
+    return _summary(shown_name, result.summary)
 
 
 def sweep_trial(resolved: dict[str, Any]) -> float:
@@ -138,18 +138,18 @@ def sweep_trial(resolved: dict[str, Any]) -> float:
     track = resolved["tracking"]
     uri, experiment, parent = tracking.tracking_uri(track["uri"]), track["experiment"], track.get("parent_run")
     name, key = run_name(resolved), trial_hash(resolved)
-    shown_name = run_name(resolved, variant(HydraConfig.get().overrides.task))  # the MLflow run's, with its variant
+    shown_name = run_name(resolved, variant(HydraConfig.get().overrides.task))[:250]  # MLflow's name limit
     if resolved.get("resume", True):
         done = tracking.find_finished(uri, experiment, key)
         if done is not None:
             tracking.note_trial(uri, parent, key, done.run_id)
             reward = done.metrics.get("test_reward", float("nan"))
-            print(f"{name}: already finished in run {done.run_id}, skipped (test_reward {reward:.3f})")
+            print(f"{shown_name}: already finished in run {done.run_id}, skipped (test_reward {reward:.3f})")
             return reward
         exported = exported_trials(resolved.get("resume_export")).get(key)
         if exported is not None:  # finished on another machine: its results are committed files
             tracking.note_exported(uri, parent, key, f"{exported.where}:{exported.run_id}")
-            print(f"{name}: already finished (run {exported.run_id} in {exported.where}), skipped "
+            print(f"{shown_name}: already finished (run {exported.run_id} in {exported.where}), skipped "
                   f"(test_reward {exported.test_reward:.3f})")
             return exported.test_reward
     try:
@@ -164,7 +164,7 @@ def sweep_trial(resolved: dict[str, Any]) -> float:
         if SWEEP.launching:  # the trial ran in the launching process (one job at a time): the signal stops the sweep
             raise
         raise TrialStopped(f"{name}: {e}") from None  # a worker's: an Exception, which the launcher records
-    return _summary(name, result.summary)
+    return _summary(shown_name, result.summary)
 
 
 def _summary(name: str, s: dict[str, float]) -> float:

@@ -43,19 +43,25 @@ def variant(overrides: Sequence[str]) -> list[str]:
     """The command-line overrides that make a trial a variant beyond what its run name shows (learner, human,
     n, seed, scenario): a setting inside a config group, e.g. an ablation's `planner.horizon=5`, or the
     number of test episodes. Run names end with them, so that two arms of an ablation differ in the UI."""
-    def varies(key: str) -> bool:
+    def varies(override: str) -> bool:
+        key = override.split("=", 1)[0].lstrip("+~")
+        if key.endswith(".name"):  # a group's name (learner.name=...) is in the run name already
+            return False
         return ("." in key and key.split(".", 1)[0] in VARIANT_ROOTS) or key == "n_test_episodes"
 
-    plain = [o.lstrip("+~") for o in overrides]
-    return [o for o in plain if varies(o.split("=", 1)[0])]
+    return [o.lstrip("+") for o in overrides if varies(o)]  # `~key` (a deletion) keeps its ~
 
 
 def failure_line(name: str, overrides: str, error: str, status: str = "failed") -> str:
     """One line naming a trial that failed or was killed (run name and its sweep overrides) and why; the
     name's variant parts are left out, as the overrides show them."""
     error = " ".join(error.split()) or "no error recorded (killed?)"
-    shown = set(variant(overrides.split()))
-    name = " | ".join(p for p in name.split(" | ") if p not in shown) if name else name
+    padded = f" {overrides} "  # a variant part is one of the overrides (a value may hold spaces: [warm, left])
+
+    def shown(part: str) -> bool:
+        return bool(variant([part])) and any(f" {plus}{part} " in padded for plus in ("", "+", "++"))
+
+    name = " | ".join(p for p in name.split(" | ") if not shown(p))
     where = f"{name} [{overrides}]" if name and overrides else name or f"[{overrides}]"
     return f"hri_bench: trial {status}: {where}: {error[:300]}"
 

@@ -200,7 +200,12 @@ def test_the_arms_of_an_ablation_get_run_names_that_tell_them_apart():
     assert name == "tom | aggressive | n=2000 | seed=3 | planner.horizon=5"
     assert run_name(composed(*overrides[2:3], "planner.horizon=10", *overrides[4:7]),
                     variant(["planner.horizon=10"])) != name
+    # a deletion keeps its ~, a group's name is in the run name already, a list value stays one part
+    assert variant(["~planner.starts", "learner.name=tom", "+planner.starts=[warm, left]", "n_test_episodes=3"]) == [
+        "~planner.starts", "planner.starts=[warm, left]", "n_test_episodes=3"]
     # a failure line shows the overrides in brackets, so the name does not repeat them
     line = failure_line(name, "human=aggressive planner.horizon=5 learner=tom n_samples=2000 seed=3", "boom")
     assert line == ("hri_bench: trial failed: tom | aggressive | n=2000 | seed=3 "
                     "[human=aggressive planner.horizon=5 learner=tom n_samples=2000 seed=3]: boom")
+    spaced = failure_line("tom | default | n=0 | seed=0 | planner.starts=[warm, left]", "planner.starts=[warm, left]", "x")
+    assert spaced == "hri_bench: trial failed: tom | default | n=0 | seed=0 [planner.starts=[warm, left]]: x"
