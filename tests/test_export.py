@@ -15,7 +15,7 @@ from helpers import cli
 from omegaconf import OmegaConf
 
 from analysis import __main__ as analysis_cli
-from analysis import export, verdicts
+from analysis import cost, export, verdicts
 from analysis.runs import COLUMNS, SweepRuns, load_sweep, load_sweep_parents, with_episode_rewards
 from hri_bench.resume import exported_trials
 
@@ -184,17 +184,29 @@ def synthetic_export(results: Path, means: dict[tuple[str, int], float], seeds: 
             rewards = mu + starts + rng.normal(0, 0.5) + rng.normal(0, 0.5, episodes)
             rows.append({"run_id": run, "status": "FINISHED", "learner": learner, "human": "default",
                          "train_human": "default", "scenario": "merge", "n_samples": n, "seed": seed, "sweep": sweep,
-                         "scale": scale, "trial_hash": f"h{run}", "test_reward": rewards.mean()})
+                         "scale": scale, "trial_hash": f"h{run}", "test_reward": rewards.mean(), "wall_time": 60.0})
             eps += [{"run_id": run, "episode": e, "reward": r} for e, r in enumerate(rewards)]
             params.append({"run_id": run, "params.seed": str(seed), "params.planner.starts": '["warm", "left"]'})
     for row in extra or []:
         rows.append({**rows[0], **row})
         eps += [{**e, "run_id": row["run_id"]} for e in eps if e["run_id"] == rows[0]["run_id"]]
         params.append({**params[0], "run_id": row["run_id"], "params.planner.starts": '["warm"]'})
-    frame, episodes_long = pd.DataFrame(rows)[[*COLUMNS, "test_reward"]], pd.DataFrame(eps)
+    frame, episodes_long = pd.DataFrame(rows)[[*COLUMNS, "test_reward", "wall_time"]], pd.DataFrame(eps)
     runs = SweepRuns(sweep, scale, "parent", "FINISHED", [], with_episode_rewards(frame, episodes_long), 0,
                      episodes_long, pd.DataFrame(params))
     export.write_sweep(runs, results, uri=None)
+
+
+def test_the_cost_table_counts_a_trial_two_sweeps_share_once(tmp_path):
+    results = tmp_path / "results"
+    synthetic_export(results, {("tom", 0): -26.0, ("tom", 2000): -23.0}, seeds=2, episodes=3)  # 4 trials, 60 s each
+    synthetic_export(results, {("tom", 2000): -23.0}, seeds=2, episodes=3, sweep="transfer")  # s0's trial hashes
+    t = cost.table(results, "paper").set_index("sweep")
+    assert t.loc["s0", ["planned", "done", "new"]].tolist() == [120, 4, 4]  # the paper's design: 4 x 6 x 5
+    assert t.loc["transfer", ["done", "new"]].tolist() == [2, 0] and t.loc["transfer", "trial_hours"] == 0
+    assert t.loc["s0", "trial_hours"] == pytest.approx(4 * 60 / 3600)
+    assert t.loc["simmods", ["planned", "done"]].tolist() == [630, 0] and t.loc["s0_ppo", "planned"] == 28
+    assert "total" in cost.render(t.reset_index(), "paper")
 
 
 S0 = {("tom", 0): -26.0, ("tom", 2000): -23.0, ("mb_off", 0): -36.0, ("mb_off", 2000): -30.0, ("mb_on", 0): -36.0,
