@@ -5,8 +5,9 @@
 # warm+left arm of each learner is s0's own trials (same seeds, same test episodes), so this sweep runs only the
 # single-start arm; analysis/verdicts.py pairs the two by seed and episode.
 #   python -m hri_bench -m +sweep=ablation_starts [scale=paper]
-# Sizes: the two ends of s0's curve. mb_on and mb_i (whose data collection plans too) follow at paper scale
-# when there is time for them: `learner=mb_on,mb_i` on the command line.
+# Sizes: the two ends of s0's curve. At n = 0 every black box is the same pre-trained network (mb_on's and
+# mb_i's trials there repeat mb_off's, cheaply); at 2000 mb_on's and mb_i's data are collected by planning
+# with this single-start planner too.
 defaults:
   - /scale: smoke
 design:
@@ -15,7 +16,7 @@ design:
     n_samples: 50,0
     seed: "0"
   paper:
-    learner: mb_off,tom
+    learner: mb_i,mb_on,mb_off,tom
     n_samples: 2000,0
     seed: range(5)
 hydra:
