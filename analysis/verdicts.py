@@ -153,14 +153,15 @@ def _comparisons() -> list[Comparison]:
         Comparison("S", "ToM at 0 samples does not need it", Arm("tom", 0), Arm("tom", 0, sweep=one), "equivalence"),
         Comparison("S", "with a single warm start, ToM stays ahead of MB-OFF with data", Arm("tom", M, sweep=one),
                    Arm("mb_off", M, sweep=one)),
-        # not a prediction of the explanation: Findings 2-4 under the paper-like single-start planner (at n = 0
-        # every black box is one pre-trained network: mb_off's trials there are mb_on's and mb_i's start too)
+        # not a prediction of the explanation: Findings 2-4 under the paper-like single-start planner. At n = 0
+        # every black box is one pre-trained network per seed, but each learner's own n = 0 trials are its
+        # baseline: mb_off's there ran on another machine, whose pre-training differs (RESULTS, top)
         Comparison("S", "(Finding 2 with a single warm start) ToM's reward improves with off-policy data",
                    Arm("tom", M, sweep=one), Arm("tom", 0, sweep=one)),
         Comparison("S", "(Finding 3 with a single warm start) MB-ON fails to improve", Arm("mb_on", M, sweep=one),
-                   Arm("mb_off", 0, sweep=one), "equivalence"),
+                   Arm("mb_on", 0, sweep=one), "equivalence"),
         Comparison("S", "(Finding 4 with a single warm start) MB-I improves with data", Arm("mb_i", M, sweep=one),
-                   Arm("mb_off", 0, sweep=one)),
+                   Arm("mb_i", 0, sweep=one)),
         Comparison("S", "(Finding 4 with a single warm start) MB-I gets up to the ToM performance",
                    Arm("mb_i", M, sweep=one), Arm("tom", M, sweep=one), "equivalence"),
     ]
