@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import OmegaConf
 
-from analysis.runs import COLUMNS, EPISODE_REWARDS, IDENTITY, SweepRuns, load_parents, with_episode_rewards
+from analysis.runs import COLUMNS, EPISODE_REWARDS, IDENTITY, SweepRuns, load_parents, store_sweeps, with_episode_rewards
 from hri_bench.resume import EXPORT_TRIALS, NOT_RESULT_KEYS
 
 if TYPE_CHECKING:  # light imports (torch, matplotlib only where drawn)
@@ -212,17 +212,6 @@ def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool =
     (d / SWEEP).write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
     _panels(runs, trials, uri, d / TRAJECTORIES)
     return d, added
-
-
-def store_sweeps(uri: str, experiment: str) -> dict[tuple[str, str], list]:
-    """(sweep, scale) of every sweep parent run in the store, sorted -> its parent runs, oldest first."""
-    from hri_bench import tracking
-
-    found: dict[tuple[str, str], list] = {}
-    for p in reversed(tracking.sweep_parents(uri, experiment)):  # the store lists the latest first
-        if p.tags.get("sweep"):
-            found.setdefault((p.tags["sweep"], p.tags.get("scale", "")), []).append(p)
-    return dict(sorted(found.items(), key=lambda kv: kv[0]))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -101,11 +101,18 @@ def load_sweep(uri: str, experiment: str, name: str, scale: str, parent: RunInfo
 def load_sweep_parents(uri: str, experiment: str, name: str, scale: str) -> SweepRuns:
     """The FINISHED trials of every parent run of the `name` sweep at `scale` in the store (a sweep run as
     several commands, or resumed), as `load_parents` merges them; an empty frame if it never ran."""
+    return load_parents(uri, name, scale, store_sweeps(uri, experiment).get((name, scale), []))
+
+
+def store_sweeps(uri: str, experiment: str) -> dict[tuple[str, str], list[RunInfo]]:
+    """(sweep, scale) of every sweep parent run in the store, sorted -> its parent runs, oldest first."""
     from hri_bench import tracking
 
-    parents = [p for p in reversed(tracking.sweep_parents(uri, experiment))  # the store lists the latest first
-               if p.tags.get("sweep") == name and p.tags.get("scale", "") == scale]
-    return load_parents(uri, name, scale, parents)
+    found: dict[tuple[str, str], list[RunInfo]] = {}
+    for p in reversed(tracking.sweep_parents(uri, experiment)):  # the store lists the latest first
+        if p.tags.get("sweep"):
+            found.setdefault((p.tags["sweep"], p.tags.get("scale", "")), []).append(p)
+    return dict(sorted(found.items(), key=lambda kv: kv[0]))
 
 
 def load_parents(uri: str, name: str, scale: str, parents: list[RunInfo]) -> SweepRuns:
