@@ -364,6 +364,10 @@ def summarize(frame: pd.DataFrame, by: Sequence[str], value: str = "episode_rewa
         raise KeyError(f"no column {value!r} to summarize; columns: {', '.join(map(str, frame.columns))}")
     rows = []
     for key, group in frame.groupby(list(by), sort=True, dropna=False):
+        if "seed" in group and group["seed"].duplicated().any():
+            differ = [c for c in group.columns if c.startswith("params.") and group[c].astype(str).nunique() > 1]
+            raise ValueError(f"group {key}: more than one trial per seed (seeds {sorted(group['seed'])}); they "
+                             f"differ in {', '.join(differ) or '?'} (draw them apart or drop one)")
         lengths = {len(v) for v in group[value]}
         if len(lengths) != 1:
             raise ValueError(f"group {key}: trials with different numbers of test episodes {sorted(lengths)}")

@@ -74,6 +74,15 @@ def test_one_seed_gives_a_mean_but_no_interval():
     assert table[["ci_low", "ci_high"]].isna().all().all()
 
 
+def test_two_trials_of_one_seed_in_a_group_are_an_error_naming_the_key_they_differ_in():
+    one = synthetic_trials(("tom",), sizes=(0,), seeds=2)
+    longer = one.assign(**{"params.planner.horizon": "10"})
+    frame = pd.concat([one.assign(**{"params.planner.horizon": "5"}), longer], ignore_index=True)
+    with pytest.raises(ValueError, match=r"more than one trial per seed .*params\.planner\.horizon"):
+        summarize(frame, ["learner", "n_samples"])
+    assert summarize(frame, ["learner", "n_samples", "params.planner.horizon"])["seeds"].tolist() == [2, 2]
+
+
 def test_a_curve_draws_no_band_from_one_seed_and_says_so():
     import matplotlib.pyplot as plt
 
