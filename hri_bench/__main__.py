@@ -93,7 +93,7 @@ def main(cfg: DictConfig) -> float:
 
 def single_trial(resolved: dict[str, Any]) -> float:
     """Every check before any work (exit 2 with one line), then the trial as one MLflow run."""
-    from hri_bench.trial import build_setup, run_name
+    from hri_bench.trial import build_setup
     from hri_bench.validation import ConfigError, check_cache_dir
 
     try:
@@ -102,7 +102,6 @@ def single_trial(resolved: dict[str, Any]) -> float:
     except CONFIG_ERRORS as e:
         _fail(_message(e), 2)
     from hri_bench import tracking  # mlflow imports in ~2 s: only once the config is known to be good
-    from hri_bench.resume import trial_hash, variant
     from hri_bench.trial import run_trial
 
     uri, experiment = tracking.tracking_uri(resolved["tracking"]["uri"]), resolved["tracking"]["experiment"]
@@ -110,8 +109,7 @@ def single_trial(resolved: dict[str, Any]) -> float:
         tracking.check_store(uri)
     except ConfigError as e:
         _fail(str(e), 2)
-    name, key = run_name(resolved), trial_hash(resolved)
-    shown_name = run_name(resolved, variant(HydraConfig.get().overrides.task))[:250]  # MLflow's name limit
+    name, shown_name, key = _names(resolved)
     try:
         with stop_on_signals(), tracking.trial_run(uri, experiment, shown_name, _tags(resolved, key),
                                                    resolved["tracking"].get("parent_run")) as log:
@@ -130,15 +128,14 @@ def single_trial(resolved: dict[str, Any]) -> float:
 def sweep_trial(resolved: dict[str, Any]) -> float:
     """One trial of a sweep: skipped if finished before, else a child run; a bad value fails only this trial."""
     from hri_bench import tracking
-    from hri_bench.resume import exported_trials, trial_hash, variant
-    from hri_bench.trial import build_setup, run_name, run_trial
+    from hri_bench.resume import exported_trials
+    from hri_bench.trial import build_setup, run_trial
     from hri_bench.validation import check_cache_dir
 
     resolved["progress"] = False  # parallel workers' bars would interleave; joblib prints Done k of N
     track = resolved["tracking"]
     uri, experiment, parent = tracking.tracking_uri(track["uri"]), track["experiment"], track.get("parent_run")
-    name, key = run_name(resolved), trial_hash(resolved)
-    shown_name = run_name(resolved, variant(HydraConfig.get().overrides.task))[:250]  # MLflow's name limit
+    name, shown_name, key = _names(resolved)
     if resolved.get("resume", True):
         done = tracking.find_finished(uri, experiment, key)
         if done is not None:
@@ -165,6 +162,16 @@ def sweep_trial(resolved: dict[str, Any]) -> float:
             raise
         raise TrialStopped(f"{name}: {e}") from None  # a worker's: an Exception, which the launcher records
     return _summary(shown_name, result.summary)
+
+
+def _names(resolved: dict[str, Any]) -> tuple[str, str, str]:
+    """(name, shown_name, hash) of a trial: its run name in messages, that name followed by the command line's
+    variant overrides (MLflow's run name, cut to MLflow's 250 characters), and the trial hash resume looks up."""
+    from hri_bench.resume import trial_hash, variant
+    from hri_bench.trial import run_name
+
+    shown_name = run_name(resolved, variant(HydraConfig.get().overrides.task))[:250]
+    return run_name(resolved), shown_name, trial_hash(resolved)
 
 
 def _summary(name: str, s: dict[str, float]) -> float:
