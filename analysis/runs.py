@@ -124,12 +124,10 @@ def load_parents(uri: str, name: str, scale: str, parents: list[RunInfo]) -> Swe
     if not parents:
         return SweepRuns(name, scale)
     members: dict[str, str] = {}
-    commands: list[list[str]] = []
     for p in parents:
         members.update(tracking.sweep_members(p))
-        command = p.params.get("sweep.overrides", "").split()
-        if command not in commands:
-            commands.append(command)
+    split = [p.params.get("sweep.overrides", "").split() for p in parents]
+    commands = [c for i, c in enumerate(split) if c not in split[:i]]  # each distinct command once, oldest first
     raw = tracking.runs_frame(uri, sorted(set(members.values())))
     frame = tidy(raw)
     finished = frame[frame["status"] == "FINISHED"].reset_index(drop=True)
@@ -138,6 +136,5 @@ def load_parents(uri: str, name: str, scale: str, parents: list[RunInfo]) -> Swe
         pd.DataFrame(columns=["run_id"])
     params = params[params["run_id"].isin(finished["run_id"])].reset_index(drop=True)
     last = parents[-1]
-    overrides = last.params.get("sweep.overrides", "").split()
-    return SweepRuns(name, scale, last.run_id, last.status, overrides, with_episode_rewards(finished, episodes),
+    return SweepRuns(name, scale, last.run_id, last.status, split[-1], with_episode_rewards(finished, episodes),
                      len(frame) - len(finished), episodes, params, commands=commands)
