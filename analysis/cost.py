@@ -7,11 +7,15 @@ A trial's cost is its `wall_time` in trials.csv (one worker per core, so about i
 hash an earlier sweep of the table already holds (e.g. transfer's trials evaluated on the human they were
 trained against are s0's) is counted once, under the first sweep. "planned" is the number of jobs the sweep
 file's `hydra.sweeper.params` expand to at this scale (Hydra's override parser), for the whole design.
+"left" estimates what the rest would cost: for each learner and n_samples, the planned jobs not done yet times
+the mean wall_time of the exported trials of that learner and size (any sweep of the scale, any human; the
+learner's mean over all sizes when no trial has that size). A guide for planning, not a measurement.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import sys
 from pathlib import Path
 
@@ -28,46 +32,79 @@ ORDER = ("s0", "s0_ppo", "transfer", "aggressive", "s0_unbounded", "simmods",
          "ablation_starts", "ablation_offpolicy", "ablation_horizon")
 
 
-def planned(sweep: str, scale: str, sweeps: Path = SWEEPS) -> int:
-    """How many jobs `python -m hri_bench -m +sweep=<sweep> scale=<scale>` launches (no override added)."""
+def jobs(sweep: str, scale: str, sweeps: Path = SWEEPS) -> pd.DataFrame:
+    """The jobs `python -m hri_bench -m +sweep=<sweep> scale=<scale>` launches (no override added), one row each,
+    a column per swept key (values as the command line spells them)."""
     cfg = OmegaConf.load(sweeps / f"{sweep}.yaml")
     cfg.scale = scale
     params = OmegaConf.to_container(cfg.hydra.sweeper.params, resolve=True)
     parsed = OverridesParser.create().parse_overrides([f"{k}={v}" for k, v in params.items()])
-    n = 1
-    for o in parsed:
-        n *= len(list(o.sweep_string_iterator())) if o.is_sweep_override() else 1
-    return n
+    values = {o.key_or_group: list(o.sweep_string_iterator()) if o.is_sweep_override()
+              else [o.get_value_element_as_str()] for o in parsed}
+    return pd.DataFrame(list(itertools.product(*values.values())), columns=list(values))
+
+
+def planned(sweep: str, scale: str, sweeps: Path = SWEEPS) -> int:
+    """How many jobs `python -m hri_bench -m +sweep=<sweep> scale=<scale>` launches (no override added)."""
+    return len(jobs(sweep, scale, sweeps))
+
+
+def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataFrame) -> float:
+    """Estimated trial-hours of the planned jobs not done: per (learner, n_samples), the jobs beyond the done
+    trials times the mean wall_time in `cost_of` (all exported trials); NaN if a learner has no trial at all."""
+    if not {"learner", "n_samples"} <= set(planned_jobs):
+        return float("nan")
+    want = planned_jobs.astype({"n_samples": int}).value_counts(["learner", "n_samples"])
+    have = done.astype({"n_samples": int}).value_counts(["learner", "n_samples"]) if len(done) else want * 0
+    missing = (want - have.reindex(want.index, fill_value=0)).clip(lower=0)
+    by_size = cost_of.groupby(["learner", "n_samples"])["wall_time"].mean()
+    by_learner = cost_of.groupby("learner")["wall_time"].mean()
+    seconds = 0.0
+    for (learner, n), count in missing[missing > 0].items():
+        each = by_size.get((learner, n), by_learner.get(learner, float("nan")))
+        seconds += count * each
+    return seconds / 3600
 
 
 def table(results: Path, scale: str, sweeps: Path = SWEEPS) -> pd.DataFrame:
     """One row per sweep of ORDER (then any other exported one): planned, done, new, trial-hours, by learner."""
     names = [s for s in ORDER if (sweeps / f"{s}.yaml").is_file()]
     names += sorted(p.stem for p in sweeps.glob("*.yaml") if p.stem not in names)
+    empty = pd.DataFrame(columns=["trial_hash", "learner", "n_samples", "wall_time"])
+    exported = {n: export._read_trials(export.sweep_dir(results, scale, n))[1] if export.exported(results, scale, n)
+                else empty for n in names}
+    cost_of = pd.concat([d for d in exported.values() if len(d)] or [empty], ignore_index=True)
+    cost_of = cost_of.drop_duplicates("trial_hash").astype({"n_samples": int, "wall_time": float})
     seen: set[str] = set()
     rows = []
-    for name in names:
-        done = pd.DataFrame(columns=["trial_hash", "learner", "wall_time"])
-        if export.exported(results, scale, name):
-            _, done = export._read_trials(export.sweep_dir(results, scale, name))
+    for name, done in exported.items():
         new = done[~done["trial_hash"].isin(seen)]
         seen |= set(done["trial_hash"])
         hours = new.groupby("learner")["wall_time"].sum() / 3600
-        rows.append({"sweep": name, "planned": planned(name, scale, sweeps), "done": len(done), "new": len(new),
-                     "trial_hours": hours.sum(), "by_learner": ", ".join(f"{k} {v:.2f}" for k, v in hours.items())})
+        design = jobs(name, scale, sweeps)
+        rows.append({"sweep": name, "planned": len(design), "done": len(done), "new": len(new),
+                     "trial_hours": hours.sum(), "left_hours": left_hours(design, done, cost_of),
+                     "by_learner": ", ".join(f"{k} {v:.2f}" for k, v in hours.items())})
     return pd.DataFrame(rows)
 
 
 def render(t: pd.DataFrame, scale: str) -> str:
     total = t[["planned", "done", "new", "trial_hours"]].sum()
+    left = t["left_hours"].sum(min_count=1) if t["left_hours"].notna().all() else float("nan")
     lines = [f"cost of the {scale}-scale sweeps in the export (trial-hours = summed trials.csv wall_time / 3600; "
-             "'new': not in an earlier sweep of the table)",
-             f"{'sweep':<18} {'planned':>7} {'done':>5} {'new':>5} {'trial-h':>8}  by learner"]
-    lines += [f"{r.sweep:<18} {r.planned:>7} {r.done:>5} {r.new:>5} {r.trial_hours:>8.2f}  {r.by_learner}"
-              for r in t.itertuples()]
+             "'new': not in an earlier sweep of the table; 'left-h': estimated trial-hours of the planned jobs "
+             "not done, from the mean wall_time of exported trials of the same learner and n_samples)",
+             f"{'sweep':<18} {'planned':>7} {'done':>5} {'new':>5} {'trial-h':>8} {'left-h':>7}  by learner"]
+    lines += [f"{r.sweep:<18} {r.planned:>7} {r.done:>5} {r.new:>5} {r.trial_hours:>8.2f} {_hours(r.left_hours):>7}  "
+              f"{r.by_learner}" for r in t.itertuples()]
     lines.append(f"{'total':<18} {int(total.planned):>7} {int(total.done):>5} {int(total.new):>5} "
-                 f"{total.trial_hours:>8.2f}")
+                 f"{total.trial_hours:>8.2f} {_hours(left):>7}")
     return "\n".join(lines) + "\n"
+
+
+def _hours(h: float) -> str:
+    """Hours with two decimals; '?' where no exported trial gives an estimate."""
+    return "?" if pd.isna(h) else f"{h:.2f}"
 
 
 def main(argv: list[str] | None = None) -> int:

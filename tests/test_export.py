@@ -207,6 +207,16 @@ def test_the_cost_table_counts_a_trial_two_sweeps_share_once(tmp_path):
     assert t.loc["s0", "trial_hours"] == pytest.approx(4 * 60 / 3600)
     assert t.loc["simmods", ["planned", "done"]].tolist() == [630, 0] and t.loc["s0_ppo", "planned"] == 28
     assert "total" in cost.render(t.reset_index(), "paper")
+    assert pd.isna(t.loc["s0", "left_hours"])  # no mb_* trial anywhere to estimate their cost from
+
+
+def test_what_is_left_is_estimated_from_the_mean_cost_of_trials_of_the_same_learner_and_size():
+    design = pd.DataFrame({"learner": ["tom"] * 4 + ["mb_i"] * 2, "n_samples": ["0", "0", "2000", "2000", "0", "0"]})
+    done = pd.DataFrame({"learner": ["tom"], "n_samples": [0]})
+    cost_of = pd.DataFrame({"learner": ["tom", "tom", "tom", "mb_i"], "n_samples": [0, 2000, 2000, 2000],
+                            "wall_time": [60.0, 300.0, 500.0, 900.0]})
+    # tom: 1 job left at n=0 (60 s) and 2 at 2000 (400 s each); mb_i has no n=0 trial: its mean over sizes (900 s)
+    assert cost.left_hours(design, done, cost_of) == pytest.approx((60 + 2 * 400 + 2 * 900) / 3600)
 
 
 S0 = {("tom", 0): -26.0, ("tom", 2000): -23.0, ("mb_off", 0): -36.0, ("mb_off", 2000): -30.0, ("mb_on", 0): -36.0,
