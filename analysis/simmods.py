@@ -24,11 +24,10 @@ def draw(frame: pd.DataFrame, out_dir: Path, episodes: EpisodeSource | None = No
     fig, axes = plt.subplots(rows, cols, figsize=(3.3 * cols, 3.0 * rows + 0.4), squeeze=False, layout="constrained")
     for i, (ax, human) in enumerate(zip(axes.flat, humans, strict=False)):
         curves.reward_curve(ax, frame[frame["human"] == human], style.human_label(human), legend=i == 0)
-        ax.set_xlabel("")  # one shared x label below the grid: the panels' own would touch
-        if i % cols:
-            ax.set_ylabel("")
+        ax.set(xlabel="", ylabel="")  # shared labels below and left of the grid: the panels' own would touch
     for ax in list(axes.flat)[len(humans):]:
         ax.set_visible(False)
     fig.supxlabel(style.SAMPLES, fontsize=10)
+    fig.supylabel(style.REWARD, fontsize=10)
     fig.suptitle("Fig. simmods — ToM and black-box model-based against modified humans")
     return style.save(fig, out_dir, NAME)
