@@ -104,7 +104,9 @@ def draw_figure(figure: Figure, args: argparse.Namespace, uri: str, episodes: Ep
         elif s.unfinished:
             print(f"analysis: figure {figure.name}: sweep {s.name} has {s.unfinished} unfinished trial(s), "
                   "drawn without them", file=sys.stderr)
-    frames = [s.frame for s in sweeps if not s.frame.empty] or [sweeps[0].frame]
+    # With each trial's params: a group summarize finds two trials of one seed in names the keys they differ in.
+    frames = [s.frame.merge(s.params.drop_duplicates("run_id"), on="run_id", how="left") if "run_id" in s.params
+              else s.frame for s in sweeps if not s.frame.empty] or [sweeps[0].frame]
     # A trial shared by two sweeps (same hash, e.g. resumed from the other's run) counts once.
     frame = pd.concat(frames, ignore_index=True).drop_duplicates("run_id")
     frame = frame[frame["trial_hash"].isna() | ~frame.duplicated("trial_hash")].reset_index(drop=True)

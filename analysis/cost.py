@@ -8,8 +8,9 @@ hash an earlier sweep of the table already holds (e.g. transfer's trials evaluat
 trained against are s0's) is counted once, under the first sweep. "planned" is the number of jobs the sweep
 file's `hydra.sweeper.params` expand to at this scale (Hydra's override parser), for the whole design.
 "left" estimates what the rest would cost: for each learner and n_samples, the planned jobs not done yet times
-the mean wall_time of the exported trials of that learner and size (any sweep of the scale, any human; the
-learner's mean over all sizes when no trial has that size). A guide for planning, not a measurement.
+the mean wall_time of the sweep's own exported trials of that learner and size, else of any sweep's (any human),
+else the learner's mean over all sizes; '?' where no trial of the learner exists (the total then shows the
+known part as a lower bound, '>='). A guide for planning, not a measurement.
 """
 
 from __future__ import annotations
@@ -51,23 +52,28 @@ def planned(sweep: str, scale: str, sweeps: Path = SWEEPS) -> int:
 
 def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataFrame) -> float:
     """Estimated trial-hours of the planned jobs not done: per (learner, n_samples), the jobs beyond the done
-    trials times the mean wall_time in `cost_of` (all exported trials); NaN if a learner has no trial at all."""
+    trials times the mean wall_time of `done`'s trials of that learner and size (the sweep's own), else of
+    `cost_of`'s (all exported trials), else `cost_of`'s mean for the learner. NaN if some missing job's learner has
+    no trial at all, or the design does not sweep learner and n_samples."""
     if not {"learner", "n_samples"} <= set(planned_jobs):
         return float("nan")
     want = planned_jobs.astype({"n_samples": int}).value_counts(["learner", "n_samples"])
     have = done.astype({"n_samples": int}).value_counts(["learner", "n_samples"]) if len(done) else want * 0
     missing = (want - have.reindex(want.index, fill_value=0)).clip(lower=0)
+    own = done.astype({"n_samples": int, "wall_time": float}).groupby(["learner", "n_samples"])["wall_time"].mean() \
+        if len(done) else pd.Series(dtype=float)
     by_size = cost_of.groupby(["learner", "n_samples"])["wall_time"].mean()
     by_learner = cost_of.groupby("learner")["wall_time"].mean()
     seconds = 0.0
     for (learner, n), count in missing[missing > 0].items():
-        each = by_size.get((learner, n), by_learner.get(learner, float("nan")))
+        each = own.get((learner, n), by_size.get((learner, n), by_learner.get(learner, float("nan"))))
         seconds += count * each
     return seconds / 3600
 
 
 def table(results: Path, scale: str, sweeps: Path = SWEEPS) -> pd.DataFrame:
-    """One row per sweep of ORDER (then any other exported one): planned, done, new, trial-hours, by learner."""
+    """One row per sweep of ORDER (then any other sweep file): planned, done, new, trial-hours, estimated hours
+    left (left_hours over every exported trial of the scale), by learner."""
     names = [s for s in ORDER if (sweeps / f"{s}.yaml").is_file()]
     names += sorted(p.stem for p in sweeps.glob("*.yaml") if p.stem not in names)
     empty = pd.DataFrame(columns=["trial_hash", "learner", "n_samples", "wall_time"])
@@ -90,7 +96,7 @@ def table(results: Path, scale: str, sweeps: Path = SWEEPS) -> pd.DataFrame:
 
 def render(t: pd.DataFrame, scale: str) -> str:
     total = t[["planned", "done", "new", "trial_hours"]].sum()
-    left = t["left_hours"].sum(min_count=1) if t["left_hours"].notna().all() else float("nan")
+    left = _hours(t["left_hours"].sum()) if t["left_hours"].notna().all() else f">={t['left_hours'].sum():.2f}"
     lines = [f"cost of the {scale}-scale sweeps in the export (trial-hours = summed trials.csv wall_time / 3600; "
              "'new': not in an earlier sweep of the table; 'left-h': estimated trial-hours of the planned jobs "
              "not done, from the mean wall_time of exported trials of the same learner and n_samples)",
@@ -98,7 +104,7 @@ def render(t: pd.DataFrame, scale: str) -> str:
     lines += [f"{r.sweep:<18} {r.planned:>7} {r.done:>5} {r.new:>5} {r.trial_hours:>8.2f} {_hours(r.left_hours):>7}  "
               f"{r.by_learner}" for r in t.itertuples()]
     lines.append(f"{'total':<18} {int(total.planned):>7} {int(total.done):>5} {int(total.new):>5} "
-                 f"{total.trial_hours:>8.2f} {_hours(left):>7}")
+                 f"{total.trial_hours:>8.2f} {left:>7}")
     return "\n".join(lines) + "\n"
 
 

@@ -359,7 +359,9 @@ def arm_interval(values: np.ndarray, level: float = LEVEL, n_resamples: int = N_
 def summarize(frame: pd.DataFrame, by: Sequence[str], value: str = "episode_rewards",
               level: float = LEVEL) -> pd.DataFrame:
     """One row per group of `by`: mean, ci_low, ci_high (two-way bootstrap over its trials x episodes; NaN from
-    one seed), seeds and episodes. `value` holds each trial's per-episode values (a sequence per row)."""
+    one seed), seeds and episodes. `value` holds each trial's per-episode values (a sequence per row). Two trials
+    of one seed in a group are an error naming the `params.*` columns they differ in (pooled, one seed would
+    count twice): group by those keys too."""
     if value not in frame:
         raise KeyError(f"no column {value!r} to summarize; columns: {', '.join(map(str, frame.columns))}")
     rows = []

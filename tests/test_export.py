@@ -212,11 +212,23 @@ def test_the_cost_table_counts_a_trial_two_sweeps_share_once(tmp_path):
 
 def test_what_is_left_is_estimated_from_the_mean_cost_of_trials_of_the_same_learner_and_size():
     design = pd.DataFrame({"learner": ["tom"] * 4 + ["mb_i"] * 2, "n_samples": ["0", "0", "2000", "2000", "0", "0"]})
-    done = pd.DataFrame({"learner": ["tom"], "n_samples": [0]})
+    done = pd.DataFrame({"learner": ["tom"], "n_samples": [0], "wall_time": [60.0]})
     cost_of = pd.DataFrame({"learner": ["tom", "tom", "tom", "mb_i"], "n_samples": [0, 2000, 2000, 2000],
-                            "wall_time": [60.0, 300.0, 500.0, 900.0]})
-    # tom: 1 job left at n=0 (60 s) and 2 at 2000 (400 s each); mb_i has no n=0 trial: its mean over sizes (900 s)
+                            "wall_time": [20.0, 300.0, 500.0, 900.0]})
+    # tom: 1 job left at n=0 at the sweep's own 60 s (not the pooled 40 s), 2 at 2000 at the pooled 400 s;
+    # mb_i has no n=0 trial anywhere: its mean over sizes, 900 s
     assert cost.left_hours(design, done, cost_of) == pytest.approx((60 + 2 * 400 + 2 * 900) / 3600)
+    more_than_planned = pd.concat([done] * 3, ignore_index=True)  # 3 done of the 2 planned at n=0: none left there
+    assert cost.left_hours(design, more_than_planned, cost_of) == pytest.approx((2 * 400 + 2 * 900) / 3600)
+    assert np.isnan(cost.left_hours(design.assign(learner="mb_n"), done.iloc[:0], cost_of))  # nothing to go by
+
+
+def test_the_cost_table_marks_a_total_with_an_unknown_part_as_a_lower_bound():
+    t = pd.DataFrame({"sweep": ["s0", "simmods"], "planned": [120, 630], "done": [120, 80], "new": [120, 80],
+                      "trial_hours": [4.77, 3.05], "left_hours": [0.0, float("nan")], "by_learner": ["", ""]})
+    lines = cost.render(t, "paper").splitlines()
+    assert lines[-2].split()[5] == "?" and lines[-1].split()[5] == ">=0.00"
+    assert cost.render(t.fillna(22.0), "paper").splitlines()[-1].split()[5] == "22.00"
 
 
 S0 = {("tom", 0): -26.0, ("tom", 2000): -23.0, ("mb_off", 0): -36.0, ("mb_off", 2000): -30.0, ("mb_on", 0): -36.0,
