@@ -104,16 +104,20 @@ def draw_figure(figure: Figure, args: argparse.Namespace, uri: str, episodes: Ep
         elif s.unfinished:
             print(f"analysis: figure {figure.name}: sweep {s.name} has {s.unfinished} unfinished trial(s), "
                   "drawn without them", file=sys.stderr)
-    # With each trial's params: a group summarize finds two trials of one seed in names the keys they differ in.
-    frames = [s.frame.merge(s.params.drop_duplicates("run_id"), on="run_id", how="left") if "run_id" in s.params
-              else s.frame for s in sweeps if not s.frame.empty] or [sweeps[0].frame]
+    frames = [s.frame for s in sweeps if not s.frame.empty] or [sweeps[0].frame]
     # A trial shared by two sweeps (same hash, e.g. resumed from the other's run) counts once.
     frame = pd.concat(frames, ignore_index=True).drop_duplicates("run_id")
     frame = frame[frame["trial_hash"].isna() | ~frame.duplicated("trial_hash")].reset_index(drop=True)
-    paths = figure.load().draw(frame, args.out, episodes)
+    # The table first, with each trial's result params: two trials of one seed in a group are an error that names
+    # the keys they differ in (the figure's own frame has no params).
+    params = pd.concat([s.params[["run_id", *filter(export.kept_param, s.params.columns)]] for s in sweeps])
+    keys = ["scenario", "train_human", "human", "learner", "n_samples"]
+    summary = summarize(frame.merge(params.drop_duplicates("run_id"), on="run_id", how="left"), keys) \
+        if not frame.empty else None
+    paths = figure.load().draw(frame, args.out, episodes)  # no trials: an error naming the figure
     args.out.mkdir(parents=True, exist_ok=True)
     table = args.out / f"{figure.name}.csv"
-    summarize(frame, ["scenario", "train_human", "human", "learner", "n_samples"]).to_csv(table, index=False)
+    summary.to_csv(table, index=False)
     paths.append(table)
     parent = next((s.parent_id for s in sweeps if s.parent_id and s.source == "store"), None)
     if parent:

@@ -126,13 +126,14 @@ def write_npz(path: Path, arrays: Mapping[str, np.ndarray]) -> None:
             z.writestr(info, buf.getvalue())
 
 
-def _kept_param(column: str) -> bool:
+def kept_param(column: str) -> bool:
+    """Whether a `params.<key>` column is exported: a result's config, not where or how the trial ran."""
     return column.startswith(PARAM) and column[len(PARAM):].split(".")[0] not in SKIPPED_PARAMS
 
 
 def _trials_table(runs: SweepRuns) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(trials with every kept param, long episodes by trial_hash) of a sweep read from the store."""
-    params = runs.params[["run_id", *[c for c in runs.params.columns if _kept_param(c)]]]
+    params = runs.params[["run_id", *[c for c in runs.params.columns if kept_param(c)]]]
     trials = runs.frame.drop(columns=["status", EPISODE_REWARDS]).merge(params, on="run_id", how="left")
     hashes = runs.frame.set_index("run_id")["trial_hash"]
     episodes = runs.episodes.assign(trial_hash=runs.episodes["run_id"].map(hashes)).drop(columns="run_id")
@@ -190,7 +191,7 @@ def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool =
     trials = trials.sort_values(SORT, na_position="first", kind="stable").reset_index(drop=True)
     order = {h: i for i, h in enumerate(trials["trial_hash"])}
     episodes = episodes.sort_values(["trial_hash", "episode"], key=lambda c: c.map(order) if c.name == "trial_hash" else c)
-    params = sorted(c for c in trials.columns if _kept_param(c))  # an older export's skipped keys drop out too
+    params = sorted(c for c in trials.columns if kept_param(c))  # an older export's skipped keys drop out too
     trials = trials.drop(columns=[c for c in trials.columns if c.startswith(PARAM) and c not in params])
     constant = [c for c in params if trials[c].notna().all() and trials[c].nunique() == 1]
     metrics = sorted(c for c in trials.columns if c not in ("run_id", *IDENTITY) and not c.startswith(PARAM))
