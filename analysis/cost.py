@@ -99,7 +99,8 @@ def render(t: pd.DataFrame, scale: str) -> str:
     left = _hours(t["left_hours"].sum()) if t["left_hours"].notna().all() else f">={t['left_hours'].sum():.2f}"
     lines = [f"cost of the {scale}-scale sweeps in the export (trial-hours = summed trials.csv wall_time / 3600; "
              "'new': not in an earlier sweep of the table; 'left-h': estimated trial-hours of the planned jobs "
-             "not done, from the mean wall_time of exported trials of the same learner and n_samples, the sweep's own first)",
+             "not done, from the mean wall_time of exported trials of the same learner and n_samples, "
+             "the sweep's own first)",
              f"{'sweep':<18} {'planned':>7} {'done':>5} {'new':>5} {'trial-h':>8} {'left-h':>7}  by learner"]
     lines += [f"{r.sweep:<18} {r.planned:>7} {r.done:>5} {r.new:>5} {r.trial_hours:>8.2f} {_hours(r.left_hours):>7}  "
               f"{r.by_learner}" for r in t.itertuples()]
