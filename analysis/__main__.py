@@ -110,7 +110,7 @@ def draw_figure(figure: Figure, args: argparse.Namespace, uri: str, episodes: Ep
     frame = frame[frame["trial_hash"].isna() | ~frame.duplicated("trial_hash")].reset_index(drop=True)
     # The table first, with each trial's result params: two trials of one seed in a group are an error that names
     # the keys they differ in (the figure's own frame has no params).
-    params = pd.concat([s.params[["run_id", *filter(export.kept_param, s.params.columns)]] for s in sweeps])
+    params = pd.concat([export.kept_params(s.params) for s in sweeps])
     keys = ["scenario", "train_human", "human", "learner", "n_samples"]
     summary = summarize(frame.merge(params.drop_duplicates("run_id"), on="run_id", how="left"), keys) \
         if not frame.empty else None

@@ -45,11 +45,6 @@ def jobs(sweep: str, scale: str, sweeps: Path = SWEEPS) -> pd.DataFrame:
     return pd.DataFrame(list(itertools.product(*values.values())), columns=list(values))
 
 
-def planned(sweep: str, scale: str, sweeps: Path = SWEEPS) -> int:
-    """How many jobs `python -m hri_bench -m +sweep=<sweep> scale=<scale>` launches (no override added)."""
-    return len(jobs(sweep, scale, sweeps))
-
-
 def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataFrame) -> float:
     """Estimated trial-hours of the planned jobs not done: per (learner, n_samples), the jobs beyond the done
     trials times the mean wall_time of `done`'s trials of that learner and size (the sweep's own), else of
@@ -57,11 +52,10 @@ def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataF
     no trial at all, or the design does not sweep learner and n_samples."""
     if not {"learner", "n_samples"} <= set(planned_jobs):
         return float("nan")
+    done = done.astype({"n_samples": int, "wall_time": float})
     want = planned_jobs.astype({"n_samples": int}).value_counts(["learner", "n_samples"])
-    have = done.astype({"n_samples": int}).value_counts(["learner", "n_samples"]) if len(done) else want * 0
-    missing = (want - have.reindex(want.index, fill_value=0)).clip(lower=0)
-    own = done.astype({"n_samples": int, "wall_time": float}).groupby(["learner", "n_samples"])["wall_time"].mean() \
-        if len(done) else pd.Series(dtype=float)
+    missing = (want - done.value_counts(["learner", "n_samples"]).reindex(want.index, fill_value=0)).clip(lower=0)
+    own = done.groupby(["learner", "n_samples"])["wall_time"].mean()
     by_size = cost_of.groupby(["learner", "n_samples"])["wall_time"].mean()
     by_learner = cost_of.groupby("learner")["wall_time"].mean()
     seconds = 0.0

@@ -131,9 +131,14 @@ def kept_param(column: str) -> bool:
     return column.startswith(PARAM) and column[len(PARAM):].split(".")[0] not in SKIPPED_PARAMS
 
 
+def kept_params(params: pd.DataFrame) -> pd.DataFrame:
+    """A SweepRuns.params frame cut to run_id and the exported (kept_param) columns."""
+    return params[["run_id", *filter(kept_param, params.columns)]]
+
+
 def _trials_table(runs: SweepRuns) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(trials with every kept param, long episodes by trial_hash) of a sweep read from the store."""
-    params = runs.params[["run_id", *[c for c in runs.params.columns if kept_param(c)]]]
+    params = kept_params(runs.params)
     trials = runs.frame.drop(columns=["status", EPISODE_REWARDS]).merge(params, on="run_id", how="left")
     hashes = runs.frame.set_index("run_id")["trial_hash"]
     episodes = runs.episodes.assign(trial_hash=runs.episodes["run_id"].map(hashes)).drop(columns="run_id")
