@@ -11,6 +11,9 @@ file's `hydra.sweeper.params` expand to at this scale (Hydra's override parser),
 the mean wall_time of the sweep's own exported trials of that learner and size, else of any sweep's (any human),
 else the learner's mean over all sizes; '?' where no trial of the learner exists (the total then shows the
 known part as a lower bound, '>='). A guide for planning, not a measurement.
+"wall-min" sums the wall minutes of the sweep's parent runs (one per command) recorded in sweep.json's `runs`;
+'>=' where some of its trials ran under a parent the export has no record of (exported before the record
+existed, or still running), '-' where none is recorded.
 """
 
 from __future__ import annotations
@@ -65,14 +68,23 @@ def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataF
     return seconds / 3600
 
 
+def wall_minutes(runs: list[dict], done: int) -> tuple[float, bool]:
+    """(summed wall minutes of the recorded parent runs that ended, whether they account for all `done` trials):
+    NaN if none ended; a parent still running, or trials run under unrecorded parents, make it a lower bound."""
+    ended = [r["wall_min"] for r in runs if r.get("wall_min") is not None]
+    complete = len(ended) == len(runs) and sum(r.get("trials_run", 0) for r in runs) >= done
+    return (sum(ended) if ended else float("nan")), complete
+
+
 def table(results: Path, scale: str, sweeps: Path = SWEEPS) -> pd.DataFrame:
     """One row per sweep of ORDER (then any other sweep file): planned, done, new, trial-hours, estimated hours
     left (left_hours over every exported trial of the scale), by learner."""
     names = [s for s in ORDER if (sweeps / f"{s}.yaml").is_file()]
     names += sorted(p.stem for p in sweeps.glob("*.yaml") if p.stem not in names)
     empty = pd.DataFrame(columns=["trial_hash", "learner", "n_samples", "wall_time"])
-    exported = {n: export._read_trials(export.sweep_dir(results, scale, n))[1] if export.exported(results, scale, n)
-                else empty for n in names}
+    read = {n: export._read_trials(export.sweep_dir(results, scale, n)) if export.exported(results, scale, n)
+            else ({}, empty) for n in names}
+    exported = {n: trials for n, (_, trials) in read.items()}
     cost_of = pd.concat([d for d in exported.values() if len(d)] or [empty], ignore_index=True)
     cost_of = cost_of.drop_duplicates("trial_hash").astype({"n_samples": int, "wall_time": float})
     seen: set[str] = set()
@@ -82,8 +94,10 @@ def table(results: Path, scale: str, sweeps: Path = SWEEPS) -> pd.DataFrame:
         seen |= set(done["trial_hash"])
         hours = new.groupby("learner")["wall_time"].sum() / 3600
         design = jobs(name, scale, sweeps)
+        wall, complete = wall_minutes(read[name][0].get("runs", []), len(done))
         rows.append({"sweep": name, "planned": len(design), "done": len(done), "new": len(new),
                      "trial_hours": hours.sum(), "left_hours": left_hours(design, done, cost_of),
+                     "wall_min": wall, "wall_complete": complete,
                      "by_learner": ", ".join(f"{k} {v:.2f}" for k, v in hours.items())})
     return pd.DataFrame(rows)
 
@@ -91,21 +105,29 @@ def table(results: Path, scale: str, sweeps: Path = SWEEPS) -> pd.DataFrame:
 def render(t: pd.DataFrame, scale: str) -> str:
     total = t[["planned", "done", "new", "trial_hours"]].sum()
     left = _hours(t["left_hours"].sum()) if t["left_hours"].notna().all() else f">={t['left_hours'].sum():.2f}"
+    wall = _minutes(t["wall_min"].sum(), bool(t["wall_complete"].all() and t["wall_min"].notna().all()))
     lines = [f"cost of the {scale}-scale sweeps in the export (trial-hours = summed trials.csv wall_time / 3600; "
              "'new': not in an earlier sweep of the table; 'left-h': estimated trial-hours of the planned jobs "
              "not done, from the mean wall_time of exported trials of the same learner and n_samples, "
-             "the sweep's own first)",
-             f"{'sweep':<18} {'planned':>7} {'done':>5} {'new':>5} {'trial-h':>8} {'left-h':>7}  by learner"]
-    lines += [f"{r.sweep:<18} {r.planned:>7} {r.done:>5} {r.new:>5} {r.trial_hours:>8.2f} {_hours(r.left_hours):>7}  "
-              f"{r.by_learner}" for r in t.itertuples()]
+             "the sweep's own first; 'wall-min': summed wall minutes of its recorded commands, '>=' a lower bound "
+             "where some trials ran under unrecorded ones, '-' none recorded)",
+             f"{'sweep':<18} {'planned':>7} {'done':>5} {'new':>5} {'trial-h':>8} {'left-h':>7} {'wall-min':>9}  "
+             "by learner"]
+    lines += [f"{r.sweep:<18} {r.planned:>7} {r.done:>5} {r.new:>5} {r.trial_hours:>8.2f} {_hours(r.left_hours):>7} "
+              f"{_minutes(r.wall_min, r.wall_complete):>9}  {r.by_learner}" for r in t.itertuples()]
     lines.append(f"{'total':<18} {int(total.planned):>7} {int(total.done):>5} {int(total.new):>5} "
-                 f"{total.trial_hours:>8.2f} {left:>7}")
+                 f"{total.trial_hours:>8.2f} {left:>7} {wall:>9}")
     return "\n".join(lines) + "\n"
 
 
 def _hours(h: float) -> str:
     """Hours with two decimals; '?' where no exported trial gives an estimate."""
     return "?" if pd.isna(h) else f"{h:.2f}"
+
+
+def _minutes(m: float, complete: bool) -> str:
+    """Wall minutes with one decimal, '>=' if a lower bound; '-' if no command of the sweep is recorded."""
+    return "-" if pd.isna(m) else f"{'' if complete else '>='}{m:.1f}"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -8,7 +8,9 @@ Every parent run of a sweep in the store is read, oldest first (a sweep run as s
 its export is merged with what is already there: trials of the store replace exported ones with the same
 trial hash and the others stay, so a sweep continued on a new machine (whose store lacks the old trials)
 re-exports without losing them (`--replace` starts the sweep's files afresh). sweep.json keeps the latest parent
-run's overrides and, under `commands`, those of every parent exported into it (a sweep run as several commands).
+run's overrides and, under `commands`, those of every parent exported into it (a sweep run as several commands);
+under `runs`, each parent run's start, wall minutes and the trials it ran with their trial-hours (what the
+sweep cost in wall time, analysis/cost.py), kept from earlier exports as the store is replaced.
 The files are sorted and written with fixed float precision, so re-exporting the same runs gives no diff.
 """
 
@@ -87,7 +89,7 @@ def load_export(results: Path, name: str, scale: str) -> SweepRuns:
     episodes = episodes[["run_id", *[c for c in episodes.columns if c != "run_id"]]]
     return SweepRuns(name, scale, meta.get("parent_run_id"), meta.get("parent_status"), meta.get("overrides", []),
                      with_episode_rewards(frame, episodes), int(meta.get("unfinished", 0)), episodes, params, str(d),
-                     meta.get("commands", []))
+                     meta.get("commands", []), meta.get("runs", []))
 
 
 class ExportEpisodes:
@@ -186,11 +188,12 @@ def _panels(runs: SweepRuns, trials: pd.DataFrame, uri: str | None, where: Path)
 def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool = False) -> tuple[Path, int]:
     """Export one sweep read from the store (merged with its earlier export); (its directory, trials added)."""
     d = sweep_dir(results, runs.scale, runs.name)
-    old, commands = None, []
+    old, commands, recorded = None, [], {}
     if exported(results, runs.scale, runs.name) and not replace:
         old_meta, old_trials, old_episodes = _read(d)
         old = old_trials, old_episodes
         commands = old_meta.get("commands", [old_meta["overrides"]] if old_meta.get("overrides") else [])
+        recorded = {r["run_id"]: r for r in old_meta.get("runs", [])}
     trials, episodes = _merge(old, _trials_table(runs))
     added = len(trials) - (0 if old is None else len(old[0]))
     trials = trials.sort_values(SORT, na_position="first", kind="stable").reset_index(drop=True)
@@ -211,8 +214,10 @@ def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool =
     for command in map(kept, runs.commands or [runs.overrides]):  # every command whose trials the export holds
         if command not in commands:
             commands = [*commands, command]
+    recorded.update({r["run_id"]: {**r, "overrides": kept(r["overrides"])} for r in runs.parents})
     meta = {"sweep": runs.name, "scale": runs.scale, "parent_run_id": runs.parent_id,
             "parent_status": runs.parent_status, "overrides": overrides, "commands": commands, "trials": len(trials),
+            "runs": sorted(recorded.values(), key=lambda r: (r["started"] or "", r["run_id"])),
             "unfinished": runs.unfinished, "complete": runs.complete,
             "params": {c[len(PARAM):]: trials[c].iloc[0] for c in constant}}
     (d / SWEEP).write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")

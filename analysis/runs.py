@@ -83,6 +83,7 @@ class SweepRuns:
     params: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=["run_id"]))  # run_id, params.<key>...
     source: str = "store"  # or the export directory the sweep was read from
     commands: list[list[str]] = field(default_factory=list)  # overrides of each parent run read, oldest first
+    parents: list[dict] = field(default_factory=list)  # parent_record of each parent run read, oldest first
 
     @property
     def complete(self) -> bool:
@@ -115,6 +116,24 @@ def store_sweeps(uri: str, experiment: str) -> dict[tuple[str, str], list[RunInf
     return dict(sorted(found.items(), key=lambda kv: kv[0]))
 
 
+def parent_record(parent: RunInfo, raw: pd.DataFrame) -> dict:
+    """When one parent run (one command) ran and what it cost: its start (UTC), wall minutes from start to end
+    (None while running), and the FINISHED trials it ran itself (not those it skipped) with their trial-hours."""
+    import datetime as dt
+
+    ran = raw[(raw.get("tags.mlflow.parentRunId") == parent.run_id) & (raw["status"] == "FINISHED")] \
+        if "tags.mlflow.parentRunId" in raw else raw.iloc[:0]
+    hours = float(ran["metrics.wall_time"].sum()) / 3600 if "metrics.wall_time" in ran else 0.0
+    start = parent.start_time
+    return {"run_id": parent.run_id, "status": parent.status,
+            "overrides": parent.params.get("sweep.overrides", "").split(),
+            "started": None if start is None else
+            dt.datetime.fromtimestamp(start / 1000, dt.UTC).strftime("%Y-%m-%d %H:%M:%S"),
+            "wall_min": None if start is None or parent.end_time is None else
+            round((parent.end_time - start) / 60000, 1),
+            "trials_run": len(ran), "trial_hours": round(hours, 3)}
+
+
 def load_parents(uri: str, name: str, scale: str, parents: list[RunInfo]) -> SweepRuns:
     """The trials the parent runs list, oldest parent first: a trial (hash) a later parent lists again (it ran
     it again, or skipped it as finished) is the later parent's run. Status and overrides are the latest
@@ -137,4 +156,5 @@ def load_parents(uri: str, name: str, scale: str, parents: list[RunInfo]) -> Swe
     params = params[params["run_id"].isin(finished["run_id"])].reset_index(drop=True)
     last = parents[-1]
     return SweepRuns(name, scale, last.run_id, last.status, split[-1], with_episode_rewards(finished, episodes),
-                     len(frame) - len(finished), episodes, params, commands=commands)
+                     len(frame) - len(finished), episodes, params, commands=commands,
+                     parents=[parent_record(p, raw) for p in parents])

@@ -296,11 +296,13 @@ class RunInfo:
     tags: dict[str, str]
     metrics: dict[str, float]
     params: dict[str, str]
+    start_time: int | None = None  # ms since the epoch, as MLflow stores it
+    end_time: int | None = None  # None while running (or if the run was never ended)
 
 
 def _info(run: Run) -> RunInfo:
     return RunInfo(run.info.run_id, run.info.run_name or "", run.info.status, dict(run.data.tags),
-                   dict(run.data.metrics), dict(run.data.params))
+                   dict(run.data.metrics), dict(run.data.params), run.info.start_time, run.info.end_time)
 
 
 def _search(uri: str, experiment: str, filter_string: str, max_results: int = 1) -> list[RunInfo]:

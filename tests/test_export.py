@@ -105,7 +105,7 @@ def _log_trial(uri: str, parent: str, learner: str, seed: int, rewards: list[flo
     with tracking.trial_run(uri, "hri_bench", f"{learner} | seed={seed}", tags, parent) as log:
         tracking.note_trial(uri, parent, tags["trial_hash"], log.run_id)
         log.params({"seed": str(seed), "learner.name": learner, "n_test_episodes": "3"})
-        log.metrics({"test_reward": float(np.mean(rewards))})
+        log.metrics({"test_reward": float(np.mean(rewards)), "wall_time": 90.0})
         log.dict({"reward": rewards, "merged_front": [1.0, 0.0, 1.0]}, "episodes.json")
         shape = (3, 11)
         log.npz({"robot": np.zeros((*shape, 4)), "human": np.zeros((*shape, 4)), "trucks": np.zeros((*shape, 2, 3)),
@@ -137,6 +137,10 @@ def test_a_sweep_continues_on_a_new_machine_from_the_export(store, tmp_path):
     meta = json.loads((results / "smoke" / "s0" / "sweep.json").read_text())
     assert meta["overrides"] == ["+sweep=s0"] and meta["commands"][-1] == ["+sweep=s0"]
     assert len(meta["commands"]) == 2 and "learner=constant_velocity" in meta["commands"][0]  # both machines' runs
+    # what each machine's command cost stays recorded, though the new store has only the new parent run
+    assert [(r["trials_run"], r["status"]) for r in meta["runs"]] == [(2, "FINISHED"), (1, "FINISHED")]
+    assert meta["runs"][1]["trial_hours"] == pytest.approx(90 / 3600) and meta["runs"][1]["wall_min"] >= 0
+    assert not any(o.startswith(("cache_dir", "hydra.sweep.dir")) for r in meta["runs"] for o in r["overrides"])
     export.main(["--tracking-uri", uri, "--out", str(results), "--replace"])
     assert export.load_export(results, "s0", "smoke").frame["seed"].tolist() == [2]
 
@@ -164,6 +168,7 @@ def test_an_export_holds_every_parent_run_of_a_sweep_not_only_the_latest(store, 
     meta = json.loads((results / "smoke" / "s0" / "sweep.json").read_text())
     assert meta["parent_run_id"] == parent and meta["commands"][-1] == ["+sweep=s0", "learner=tom"]
     assert len(meta["commands"]) == 2
+    assert [r["run_id"] for r in meta["runs"]][-1] == parent and [r["trials_run"] for r in meta["runs"]] == [2, 1]
     # the figures drawn from the store (python -m analysis --from-store) read both parent runs as well
     from_store = load_sweep_parents(uri, "hri_bench", "s0", "smoke")
     assert sorted(from_store.frame["trial_hash"]) == sorted(merged.frame["trial_hash"])
@@ -225,10 +230,21 @@ def test_what_is_left_is_estimated_from_the_mean_cost_of_trials_of_the_same_lear
 
 def test_the_cost_table_marks_a_total_with_an_unknown_part_as_a_lower_bound():
     t = pd.DataFrame({"sweep": ["s0", "simmods"], "planned": [120, 630], "done": [120, 80], "new": [120, 80],
-                      "trial_hours": [4.77, 3.05], "left_hours": [0.0, float("nan")], "by_learner": ["", ""]})
+                      "trial_hours": [4.77, 3.05], "left_hours": [0.0, float("nan")], "wall_min": [60.0, 30.0],
+                      "wall_complete": [True, False], "by_learner": ["", ""]})
     lines = cost.render(t, "paper").splitlines()
-    assert lines[-2].split()[5] == "?" and lines[-1].split()[5] == ">=0.00"
-    assert cost.render(t.fillna(22.0), "paper").splitlines()[-1].split()[5] == "22.00"
+    assert lines[-2].split()[5:7] == ["?", ">=30.0"] and lines[-1].split()[5:7] == [">=0.00", ">=90.0"]
+    full = cost.render(t.fillna(22.0).assign(wall_complete=True), "paper").splitlines()[-1].split()
+    assert full[5:7] == ["22.00", "90.0"]
+
+
+def test_a_sweeps_wall_time_is_a_lower_bound_until_its_recorded_commands_ran_all_its_trials():
+    two = [{"wall_min": 20.0, "trials_run": 30}, {"wall_min": 12.5, "trials_run": 10}]
+    assert cost.wall_minutes(two, done=40) == (32.5, True)
+    assert cost.wall_minutes(two, done=50) == (32.5, False)  # 10 trials ran under a command exported unrecorded
+    assert cost.wall_minutes([*two, {"wall_min": None, "trials_run": 0}], done=40) == (32.5, False)  # one running
+    wall, complete = cost.wall_minutes([], done=40)
+    assert np.isnan(wall) and not complete
 
 
 S0 = {("tom", 0): -26.0, ("tom", 2000): -23.0, ("mb_off", 0): -36.0, ("mb_off", 2000): -30.0, ("mb_on", 0): -36.0,
