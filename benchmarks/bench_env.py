@@ -32,6 +32,7 @@ import time  # noqa: E402
 from collections.abc import Callable  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+import machine  # noqa: E402  (benchmarks/machine.py)
 import numpy as np  # noqa: E402
 import stable_baselines3  # noqa: E402
 import torch  # noqa: E402
@@ -123,7 +124,7 @@ def main(argv: list[str] | None = None) -> None:
     settings = PPOSettings.from_config(cfg["learner"], horizon=int(cfg["planner"]["horizon"]))
     load0, t0 = os.getloadavg(), time.perf_counter()
     lines = [f"torch {torch.__version__} threads={torch.get_num_threads()}  sb3 {stable_baselines3.__version__}  "
-             f"python {platform.python_version()}  cpus={os.cpu_count()}  loadavg={load0[0]:.2f}"]
+             f"python {platform.python_version()}  {machine.describe()}  loadavg={load0[0]:.2f}"]
     print(lines[0], flush=True)
 
     envs = []
@@ -173,8 +174,8 @@ def main(argv: list[str] | None = None) -> None:
     result = {"envs": envs, "ppo": ppo, "settings": {"n_envs": settings.n_envs, "rollout_steps": settings.rollout_steps,
                                                     "vec_steps": args.vec_steps, "seed": args.seed},
               "machine": {"torch": torch.__version__, "sb3": stable_baselines3.__version__,
-                          "python": platform.python_version(), "cpu_count": os.cpu_count(), "loadavg_start": load0,
-                          "loadavg_end": load1}}
+                          "python": platform.python_version(), "cpu_model": machine.cpu_model(),
+                          "cpu_count": os.cpu_count(), "loadavg_start": load0, "loadavg_end": load1}}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2))
     args.out.with_suffix(".txt").write_text(text + "\n")

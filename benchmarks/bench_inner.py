@@ -40,6 +40,7 @@ import torch  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_planner as bp  # noqa: E402
+import machine  # noqa: E402  (benchmarks/machine.py)
 
 from hri_bench.planning import best_response, kernels, newton  # noqa: E402
 from hri_bench.planning.human_model import BestResponseModel, PlanContext, Response  # noqa: E402
@@ -149,7 +150,7 @@ def main(argv: list[str] | None = None) -> None:
     planner = bp.planner_for(scen, cfg, f"{'compiled' if compiled else 'eager'}-multi")
     log = NewtonLog()
     log.install()
-    lines = [f"torch {torch.__version__} threads={torch.get_num_threads()} cpus={os.cpu_count()} "
+    lines = [f"torch {torch.__version__} threads={torch.get_num_threads()} {machine.describe()} "
              f"loadavg={os.getloadavg()[0]:.2f} kernels={'compiled' if compiled else 'eager'} B={args.batch} "
              f"starts={list(cfg.starts)} inner_tol={cfg.inner_tol}"]
     st, _ = bp.warm_up(scen, human, planner, args.batch, args.warmup_steps, args.seed)

@@ -52,6 +52,7 @@ import time  # noqa: E402
 from dataclasses import dataclass, replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+import machine  # noqa: E402  (benchmarks/machine.py)
 import numpy as np  # noqa: E402
 import scipy  # noqa: E402
 import scipy.optimize  # noqa: E402
@@ -349,7 +350,7 @@ def _main(argv: list[str] | None = None) -> Path:
     load0 = os.getloadavg()
     t_start = time.perf_counter()
     print(f"torch {torch.__version__} threads={torch.get_num_threads()}  scipy {scipy.__version__}  "
-          f"python {platform.python_version()}  cpus={os.cpu_count()}  loadavg={load0[0]:.2f}  kernels={cache}")
+          f"python {platform.python_version()}  {machine.describe()}  loadavg={load0[0]:.2f}  kernels={cache}")
     print(f"planner: starts={list(cfg.starts)} extra_start_max_iter={cfg.extra_start_max_iter} "
           f"outer_gtol={cfg.outer_gtol} outer_ftol={cfg.outer_ftol} outer_max_iter={cfg.outer_max_iter} "
           f"memory={cfg.memory} precondition={cfg.precondition} inner_tol={cfg.inner_tol} "
@@ -467,7 +468,8 @@ def _main(argv: list[str] | None = None) -> Path:
     result = {
         "environment": {"torch": torch.__version__, "scipy": scipy.__version__, "numpy": np.__version__,
                         "python": platform.python_version(), "threads": torch.get_num_threads(),
-                        "cpu_count": os.cpu_count(), "loadavg_start": load0, "loadavg_end": load1,
+                        "cpu_model": machine.cpu_model(), "cpu_count": os.cpu_count(),
+                        "loadavg_start": load0, "loadavg_end": load1,
                         "blas_threads": None if threadpool_info is None else
                         [(d.get("internal_api"), d.get("num_threads")) for d in threadpool_info()],
                         "argv": sys.argv[1:], "kernel_isa": kernels.machine()},

@@ -29,6 +29,8 @@ import sys
 import time
 from pathlib import Path
 
+import machine  # benchmarks/machine.py
+
 ROOT = Path(__file__).resolve().parents[1]
 TRIALS = {  # name -> (overrides, target CPU-s or None), run in this order (the oracle's cold run compiles first)
     "oracle-50": (["learner=oracle", "n_test_episodes=50"], 30.0),
@@ -98,7 +100,7 @@ def main(argv: list[str] | None = None) -> None:
                   f"test_reward {r['test_reward']}  front {r['merge_front_rate']}  collisions {r['collisions']}",
                   flush=True)
     load1 = os.getloadavg()
-    lines = [f"python {platform.python_version()}  cpus={os.cpu_count()}  loadavg start {load0[0]:.2f} end {load1[0]:.2f}",
+    lines = [f"python {platform.python_version()}  {machine.describe()}  loadavg start {load0[0]:.2f} end {load1[0]:.2f}",
              f"{'trial':<11}{'kernels':<8}{'CPU s':>9}{'wall s':>9}{'target':>8}{'met':>5}{'test_reward':>13}"
              f"{'front':>7}{'coll':>6}  overrides"]
     for r in rows:
@@ -114,7 +116,8 @@ def main(argv: list[str] | None = None) -> None:
     print(text)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.with_suffix(".txt").write_text(text + "\n")
-    args.out.with_suffix(".json").write_text(json.dumps({"loadavg": [load0, load1], "trials": rows}, indent=1))
+    args.out.with_suffix(".json").write_text(json.dumps(
+        {"cpu_model": machine.cpu_model(), "loadavg": [load0, load1], "trials": rows}, indent=1))
 
 
 if __name__ == "__main__":
