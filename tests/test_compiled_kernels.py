@@ -11,6 +11,8 @@ all the code it runs is eager and runs in `make test`.
 from __future__ import annotations
 
 import logging
+import platform
+import subprocess
 import sys
 from pathlib import Path
 
@@ -18,7 +20,7 @@ import pytest
 import torch
 from helpers import ROOT, composed
 
-from hri_bench.planning import kernels
+from hri_bench.planning import kernel_files, kernels
 from hri_bench.planning.derivatives import RewardKernels
 from hri_bench.registry import build_human
 from hri_bench.world.dynamics import DTYPE
@@ -77,11 +79,29 @@ def test_a_corrupt_cached_kernel_is_moved_aside_and_rebuilt(tmp_path, caplog):
         (lib,) = tmp_path.glob("square_sum-*.pt2")
         lib.write_bytes(lib.read_bytes()[:1000])
         kernels._LOADED.clear()
-        with caplog.at_level(logging.WARNING, logger="hri_bench.planning.kernels"):
+        with caplog.at_level(logging.WARNING, logger="hri_bench.planning.kernel_files"):
             again = kernels.Kernel("square_sum", square_sum, "test")(x)
     torch.testing.assert_close(again, expected, rtol=0, atol=0)
     assert any(lib.name in r.getMessage() and "moved to" in r.getMessage() for r in caplog.records)
     assert list(tmp_path.glob("square_sum-*.pt2.corrupt-*"))
+
+
+def test_the_cpu_part_of_a_key_is_remembered_so_a_warm_process_does_not_import_inductor(tmp_path, monkeypatch):
+    """The first process asks inductor for the vector ISA and writes it to the kernel cache; a later one (here a
+    fresh interpreter) reads it there and never imports torch._inductor; a damaged memo is asked again."""
+    monkeypatch.setattr(kernel_files, "_ISA", {})
+    isa = kernel_files.machine(tmp_path)
+    (memo,) = tmp_path.glob("isa-*.txt")
+    from torch._inductor import cpu_vec_isa
+
+    assert isa == f"{platform.machine()}-{cpu_vec_isa.pick_vec_isa()}" == memo.read_text().strip()
+    probe = ("import sys; from pathlib import Path; from hri_bench.planning import kernel_files; "
+             f"print(kernel_files.machine(Path({str(tmp_path)!r})), 'torch._inductor' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT, check=True).stdout
+    assert out.split() == [isa, "False"]
+    memo.write_text("\x00 half a line")
+    monkeypatch.setattr(kernel_files, "_ISA", {})
+    assert kernel_files.machine(tmp_path) == isa == memo.read_text().strip()
 
 
 @pytest.mark.parametrize("name", sorted(p.stem for p in (ROOT / "conf" / "human").glob("*.yaml")))

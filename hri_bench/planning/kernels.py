@@ -17,11 +17,9 @@ compiled graph may order floating-point operations differently: values agree to 
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import hashlib
 import logging
 import os
-import platform
 import tempfile
 import time
 import warnings
@@ -31,6 +29,8 @@ from pathlib import Path
 from typing import Any
 
 import torch
+
+from hri_bench.planning import kernel_files
 
 log = logging.getLogger(__name__)
 
@@ -95,17 +95,9 @@ def source_hash() -> str:
     return _SOURCE_HASH
 
 
-_ISA: str | None = None
-
-
 def machine() -> str:
-    """The CPU the compiled code is specialised for (architecture and vector ISA)."""
-    global _ISA
-    if _ISA is None:
-        from torch._inductor import cpu_vec_isa
-
-        _ISA = f"{platform.machine()}-{cpu_vec_isa.pick_vec_isa()}"
-    return _ISA
+    """The CPU the compiled code is specialised for (architecture and vector ISA), part of every key."""
+    return kernel_files.machine(_root())
 
 
 def _root() -> Path:
@@ -159,13 +151,13 @@ class Kernel:
         path = root / f"{key}.pt2"
         if path in _LOADED:
             return _LOADED[path]
-        with _locked(root / f"{key}.lock"):  # one process compiles, the others wait and load
-            runner = _try_load(path)
+        with kernel_files.locked(root / f"{key}.lock"):  # one process compiles, the others wait and load
+            runner = kernel_files.load(path)
             if runner is None:
                 t0 = time.process_time()
                 self._compile(args, path)
                 log.info("compiled kernel %s in %.1f CPU-s", key, time.process_time() - t0)
-                runner = _try_load(path)
+                runner = kernel_files.load(path)
                 if runner is None:
                     raise RuntimeError(f"compiled kernel {path} cannot be loaded")
         _LOADED[path] = runner
@@ -214,36 +206,6 @@ def _quiet_torch() -> Iterator[None]:
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=r".*LeafSpec.*", category=FutureWarning)
         yield
-
-
-def _try_load(path: Path) -> Callable[..., Any] | None:
-    """The library at `path`, or None if it is missing or unreadable (a corrupt file is moved aside)."""
-    if not path.exists():
-        return None
-    from torch._inductor import aoti_load_package
-
-    try:
-        # The flat entry point: the packaged model's __call__ re-parses its pytree specs on every call
-        # (~60 us), more than a small kernel computes.
-        with _quiet_torch():
-            return aoti_load_package(str(path)).loader.boxed_run
-    except Exception as e:  # noqa: BLE001 - any failure to load means: compile again
-        aside = path.with_name(f"{path.name}.corrupt-{int(time.time())}")
-        os.replace(path, aside)
-        log.warning("hri_bench: compiled kernel %s could not be loaded (%s): moved to %s, compiling again",
-                    path, type(e).__name__, aside.name)
-        return None
-
-
-@contextlib.contextmanager
-def _locked(path: Path) -> Iterator[None]:
-    """An exclusive advisory lock on `path` (created if needed) for the duration of the block."""
-    with open(path, "a+") as handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)
 
 
 def signature_of(obj: Any, exclude: Sequence[str] = ()) -> str:
