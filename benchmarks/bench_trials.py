@@ -41,8 +41,9 @@ PRIME = {"mb_i-2000": ["learner=mb_i", "n_samples=50", "n_test_episodes=1"]}
 LINE = re.compile(r"test_reward (?P<reward>-?[\d.]+) merge_front (?P<front>[\d.]+) collisions (?P<coll>\d+)")
 
 
-def run(overrides: list[str], workdir: Path, kernels: Path, env: dict[str, str]) -> dict:
-    """One trial in a subprocess: its CPU (user + sys of it and its children), wall time and printed result."""
+def run(overrides: list[str], workdir: Path, kernels: Path, env: dict[str, str], root: Path = ROOT) -> dict:
+    """One trial in a subprocess, with the code of checkout `root`: its CPU (user + sys of it and its children),
+    wall time and printed result."""
     cache = workdir / "cache"
     shutil.rmtree(cache, ignore_errors=True)  # data and models are rebuilt every run; kernels are not
     cache.mkdir(parents=True)
@@ -53,7 +54,7 @@ def run(overrides: list[str], workdir: Path, kernels: Path, env: dict[str, str])
            f"tracking.uri=sqlite:///{workdir / 'mlflow.db'}", "torch_threads=1"]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
+    proc = subprocess.run(cmd, cwd=root, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if proc.returncode != 0:
