@@ -9,6 +9,7 @@ The same frames come from an export of the store (analysis/export.py), so every 
 
 from __future__ import annotations
 
+import datetime as dt
 import json
 import tempfile
 from dataclasses import dataclass, field
@@ -119,9 +120,7 @@ def store_sweeps(uri: str, experiment: str) -> dict[tuple[str, str], list[RunInf
 def parent_record(parent: RunInfo, raw: pd.DataFrame) -> dict:
     """When one parent run (one command) ran and what it cost: its start (UTC), wall minutes from start to end
     (None while running), and the FINISHED trials it ran itself (not those it skipped) with their trial-hours."""
-    import datetime as dt
-
-    ran = raw[(raw.get("tags.mlflow.parentRunId") == parent.run_id) & (raw["status"] == "FINISHED")] \
+    ran = raw[(raw["tags.mlflow.parentRunId"] == parent.run_id) & (raw["status"] == "FINISHED")] \
         if "tags.mlflow.parentRunId" in raw else raw.iloc[:0]
     hours = float(ran["metrics.wall_time"].sum()) / 3600 if "metrics.wall_time" in ran else 0.0
     start = parent.start_time

@@ -33,16 +33,15 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--workdir", type=Path, default=Path("/tmp/hri_bench_ab"))
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks/results/ab_trials")
     args = ap.parse_args(argv)
-    env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-           "MLFLOW_DISABLE_TELEMETRY": "true", "HRI_BENCH_COMPILE": "true"}
+    env = bench_trials.trial_env()
     overrides = bench_trials.TRIALS[args.trial][0]
     sides = {"before": args.before.resolve(), "after": args.after.resolve()}
     for side, root in sides.items():  # untimed: compile or load what each side's trial needs
-        kernels = args.workdir / side / "kernels"
-        kernels.mkdir(parents=True, exist_ok=True)
+        (args.workdir / side / "kernels").mkdir(parents=True, exist_ok=True)
         if args.trial in bench_trials.PRIME:
-            bench_trials.run(bench_trials.PRIME[args.trial], args.workdir / side, kernels, env, root)
-        bench_trials.run(overrides, args.workdir / side, kernels, env, root)
+            bench_trials.run(bench_trials.PRIME[args.trial], args.workdir / side, args.workdir / side / "kernels",
+                             env, root)
+        bench_trials.run(overrides, args.workdir / side, args.workdir / side / "kernels", env, root)
     load0 = os.getloadavg()
     runs: dict[str, list[dict]] = {side: [] for side in sides}
     for i in range(args.rounds):

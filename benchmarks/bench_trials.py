@@ -41,6 +41,12 @@ PRIME = {"mb_i-2000": ["learner=mb_i", "n_samples=50", "n_test_episodes=1"]}
 LINE = re.compile(r"test_reward (?P<reward>-?[\d.]+) merge_front (?P<front>[\d.]+) collisions (?P<coll>\d+)")
 
 
+def trial_env() -> dict[str, str]:
+    """The environment every timed trial runs in: one BLAS/OpenMP thread, no telemetry, compiled planner."""
+    return {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+            "MLFLOW_DISABLE_TELEMETRY": "true", "HRI_BENCH_COMPILE": "true"}
+
+
 def run(overrides: list[str], workdir: Path, kernels: Path, env: dict[str, str], root: Path = ROOT) -> dict:
     """One trial in a subprocess, with the code of checkout `root`: its CPU (user + sys of it and its children),
     wall time and printed result."""
@@ -77,8 +83,7 @@ def main(argv: list[str] | None = None) -> None:
 
     args.workdir.mkdir(parents=True, exist_ok=True)
     kernels = args.workdir / "kernels"
-    env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-           "MLFLOW_DISABLE_TELEMETRY": "true", "HRI_BENCH_COMPILE": "true"}
+    env = trial_env()
     load0 = os.getloadavg()
     rows = []
     for name in args.trials:
