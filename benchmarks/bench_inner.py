@@ -15,8 +15,14 @@ steps by the default planner against the default human, then ``--steps`` timed p
    call (the final prediction is still solved from the call's warm start). Both plan the same states; the table
    gives their cost and how far their plans and predicted values are apart. Chain is not in the planner: this
    measures what it would buy.
+4. The same two rules over whole test episodes (``--episodes``, default 50; 0 skips): the oracle (the default
+   planner through the true model) on the first test episodes, once per rule, paired by episode: CPU, test
+   reward, merge outcomes and the episodes whose reward or outcome differs. A plan step's differences of 1e-5
+   can grow over an episode's closed loop; this says whether they do.
 
     python benchmarks/bench_inner.py --kernel-cache .hri_cache/kernels   # -> benchmarks/results/inner.{txt,json}
+
+(``inner.txt`` is an earlier run, from before section 4 existed; ``inner_episodes.txt`` has all four sections.)
 """
 
 from __future__ import annotations
@@ -42,8 +48,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_planner as bp  # noqa: E402
 import machine  # noqa: E402  (benchmarks/machine.py)
 
+from hri_bench.evaluation import outcome_measures  # noqa: E402
 from hri_bench.planning import best_response, kernels, newton  # noqa: E402
-from hri_bench.planning.human_model import BestResponseModel, PlanContext, Response  # noqa: E402
+from hri_bench.planning.human_model import BestResponseModel, HumanModel, PlanContext, Response  # noqa: E402
+from hri_bench.robots import PlanningRobot  # noqa: E402
+from hri_bench.rollout import run_episodes  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 PARTS = (  # (part, cProfile entries whose own time it sums); first match wins
@@ -62,7 +71,7 @@ class NewtonLog:
     per_row: list[torch.Tensor] = field(default_factory=list)
 
     def install(self) -> None:
-        inner = newton.newton_maximize
+        inner = self._original = newton.newton_maximize
 
         def traced(f, u0, tol=1e-8, max_iter=50, max_backtracks=30, armijo=1e-4, vgh=None):
             rows = torch.zeros(u0.shape[0], dtype=torch.long)
@@ -79,6 +88,9 @@ class NewtonLog:
             return res
 
         best_response.newton_maximize = traced
+
+    def uninstall(self) -> None:
+        best_response.newton_maximize = self._original
 
     def clear(self) -> None:
         self.solves.clear()
@@ -132,6 +144,38 @@ def profile_parts(planner, model, st: bp.State) -> tuple[dict, float, str]:
     return parts, total, buf.getvalue()
 
 
+def episodes_under(scen, human, planner, model: HumanModel, n: int) -> tuple[dict, float]:
+    """Outcome measures of the first n test episodes planned through `model`, and their CPU seconds."""
+    t0 = time.process_time()
+    ep = run_episodes(scen, PlanningRobot(planner, model), human, scen.test_starts(n))
+    return outcome_measures(scen, ep), time.process_time() - t0
+
+
+def compare_episodes(scen, human, planner, n: int) -> tuple[dict, list[str]]:
+    """Section 4: the oracle's test episodes under the warm-start rule and under chaining, paired."""
+    runs = {name: episodes_under(scen, human, planner, model, n)
+            for name, model in (("call", human.true_model()), ("chain", ChainedBestResponse(human.best_response)))}
+    (a, cpu_a), (b, cpu_b) = runs["call"], runs["chain"]
+    diff = torch.as_tensor(b["reward"] - a["reward"])
+    flips = int((torch.as_tensor(a["merged_front"]) != torch.as_tensor(b["merged_front"])).sum())
+    out = {"episodes": n, "cpu_s": {"call": cpu_a, "chain": cpu_b},
+           "test_reward": {"call": float(a["reward"].mean()), "chain": float(b["reward"].mean())},
+           "merge_front_rate": {"call": float(a["merged_front"].mean()), "chain": float(b["merged_front"].mean())},
+           "reward_diff_mean": float(diff.mean()), "reward_diff_max_abs": float(diff.abs().max()),
+           "episodes_differing_1e-6": int((diff.abs() > 1e-6).sum()), "merge_front_flips": flips,
+           "differing": [{"episode": int(i), "call": float(a["reward"][i]), "chain": float(b["reward"][i])}
+                         for i in torch.nonzero(diff.abs() > 1e-3).flatten().tolist()]}
+    lines = [f"\n4. The oracle's first {n} test episodes under each rule (default planner, paired by episode):"]
+    for name in ("call", "chain"):
+        lines.append(f"   {name:>5}: CPU {out['cpu_s'][name]:7.1f} s  test_reward {out['test_reward'][name]:9.4f}  "
+                     f"merge_front {out['merge_front_rate'][name]:.3f}")
+    lines.append(f"   chain / call CPU {cpu_b / cpu_a:.2f}; reward chain - call: mean {out['reward_diff_mean']:+.2e}, "
+                 f"max |diff| {out['reward_diff_max_abs']:.2e}; {out['episodes_differing_1e-6']} of {n} episodes "
+                 f"differ by > 1e-6, {flips} change merge-in-front")
+    lines += [f"   episode {d['episode']:>3}: call {d['call']:9.3f}  chain {d['chain']:9.3f}" for d in out["differing"]]
+    return out, lines
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--batch", type=int, default=50, help="situations B (default 50: the rows of a 50-episode trial)")
@@ -139,6 +183,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--warmup-steps", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=2, help="times each setting plans each state (CPU: the least)")
     ap.add_argument("--eager", action="store_true", help="eager kernels instead of compiled")
+    ap.add_argument("--episodes", type=int, default=50, help="test episodes of section 4 (0: skip it)")
     ap.add_argument("--kernel-cache", type=Path, default=ROOT / ".hri_cache/kernels")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks/results/inner.json")
@@ -202,6 +247,11 @@ def main(argv: list[str] | None = None) -> None:
     lines.append(f"   total: chain / call CPU {cpu['chain'] / cpu['call']:.2f}, row-calls "
                  f"{calls['chain'] / calls['call']:.2f}; per-row call histogram (call, step 0): "
                  f"{rows[0]['call']['row_calls_histogram']}")
+    if args.episodes > 0:
+        log.uninstall()  # the episodes are timed without the counting wrapper
+        with kernels.compiled(compiled):
+            out["episodes"], more = compare_episodes(scen, human, planner, args.episodes)
+        lines += more
     text = "\n".join(lines) + "\n"
     print(text, end="")
     args.out.parent.mkdir(parents=True, exist_ok=True)
