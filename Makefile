@@ -53,6 +53,7 @@ test-cluster: install
 bench: install
 	$(BIN)/python benchmarks/bench_planner.py
 	$(BIN)/python benchmarks/bench_inner.py --kernel-cache $(CURDIR)/.hri_cache/kernels
+	$(BIN)/python benchmarks/bench_starts.py --kernel-cache $(CURDIR)/.hri_cache/kernels
 	$(BIN)/python benchmarks/bench_trials.py
 	$(BIN)/python benchmarks/bench_env.py
 	$(BIN)/python benchmarks/bench_irl.py
