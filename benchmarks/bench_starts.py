@@ -2,8 +2,8 @@
 
 The default planner (``planner.starts=[warm, left]``) optimises the steer-left start for at most
 ``planner.extra_start_max_iter`` L-BFGS iterations per plan step. For each cap in ``--caps`` (0: the extra start is
-evaluated, and kept only if it beats the warm start as it stands, without optimising it — "evaluate the starts
-first and drop the dominated ones"), this measures, one torch thread, compiled kernels:
+only evaluated, not optimised, and kept where its value beats the optimised warm start's, which is "evaluate the
+starts first and drop the dominated ones"), this measures, one torch thread, compiled kernels:
 
 1. Cost: CPU per plan step relative to a single start (``starts=[warm]``) on the receding-horizon states of
    benchmarks/bench_planner.py (B = ``--batch`` situations, ``--warmup-steps`` steps, then ``--steps`` timed
