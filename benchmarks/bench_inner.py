@@ -42,6 +42,7 @@ import time  # noqa: E402
 from dataclasses import dataclass, field  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -151,20 +152,26 @@ def episodes_under(scen, human, planner, model: HumanModel, n: int) -> tuple[dic
     return outcome_measures(scen, ep), time.process_time() - t0
 
 
+def paired(ref: dict, other: dict) -> tuple[np.ndarray, int]:
+    """Per-episode reward differences other - ref and the number of episodes whose merge in front flips, between
+    two runs of the same test episodes (outcome measures as `episodes_under` returns them)."""
+    diff = np.asarray(other["reward"]) - np.asarray(ref["reward"])
+    return diff, int((np.asarray(other["merged_front"]) != np.asarray(ref["merged_front"])).sum())
+
+
 def compare_episodes(scen, human, planner, n: int) -> tuple[dict, list[str]]:
     """Section 4: the oracle's test episodes under the warm-start rule and under chaining, paired."""
     runs = {name: episodes_under(scen, human, planner, model, n)
             for name, model in (("call", human.true_model()), ("chain", ChainedBestResponse(human.best_response)))}
     (a, cpu_a), (b, cpu_b) = runs["call"], runs["chain"]
-    diff = torch.as_tensor(b["reward"] - a["reward"])
-    flips = int((torch.as_tensor(a["merged_front"]) != torch.as_tensor(b["merged_front"])).sum())
+    diff, flips = paired(a, b)
     out = {"episodes": n, "cpu_s": {"call": cpu_a, "chain": cpu_b},
            "test_reward": {"call": float(a["reward"].mean()), "chain": float(b["reward"].mean())},
            "merge_front_rate": {"call": float(a["merged_front"].mean()), "chain": float(b["merged_front"].mean())},
-           "reward_diff_mean": float(diff.mean()), "reward_diff_max_abs": float(diff.abs().max()),
-           "episodes_differing_1e-6": int((diff.abs() > 1e-6).sum()), "merge_front_flips": flips,
+           "reward_diff_mean": float(diff.mean()), "reward_diff_max_abs": float(np.abs(diff).max()),
+           "episodes_differing_1e-6": int((np.abs(diff) > 1e-6).sum()), "merge_front_flips": flips,
            "differing": [{"episode": int(i), "call": float(a["reward"][i]), "chain": float(b["reward"][i])}
-                         for i in torch.nonzero(diff.abs() > 1e-3).flatten().tolist()]}
+                         for i in np.flatnonzero(np.abs(diff) > 1e-3)]}
     lines = [f"\n4. The oracle's first {n} test episodes under each rule (default planner, paired by episode):"]
     for name in ("call", "chain"):
         lines.append(f"   {name:>5}: CPU {out['cpu_s'][name]:7.1f} s  test_reward {out['test_reward'][name]:9.4f}  "

@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(1)
     kernels.configure(True, args.kernel_cache)
     scen, human, cfg = bp.load_world()
-    default_cap = cfg.extra_start_max_iter
+    default_cap = cfg.outer_max_iter if cfg.extra_start_max_iter is None else cfg.extra_start_max_iter  # None: uncapped
     caps = sorted(set(args.caps) | {default_cap})
     ref_name = f"cap {default_cap}"
     planners = {"single": NestedPlanner(scen, replace(cfg, starts=cfg.starts[:1]))}
@@ -107,11 +107,9 @@ def main(argv: list[str] | None = None) -> None:
                                  "merge_front_rate": float(m["merged_front"].mean())}
             ref = measures[ref_name]
             for name, m in measures.items():
-                d = np.asarray(m["reward"]) - np.asarray(ref["reward"])
-                flips = np.asarray(m["merged_front"]) != np.asarray(ref["merged_front"])
+                d, flips = bi.paired(ref, m)
                 quality[name] |= {"reward_diff_mean": float(d.mean()), "reward_diff_max_abs": float(np.abs(d).max()),
-                                  "episodes_differing_1e-3": int((np.abs(d) > 1e-3).sum()),
-                                  "merge_front_flips": int(flips.sum())}
+                                  "episodes_differing_1e-3": int((np.abs(d) > 1e-3).sum()), "merge_front_flips": flips}
     single = cost["single"]
     lines.append(f"\n1. Cost at B={args.batch}, {args.steps} plan steps after {args.warmup_steps} warm-up steps "
                  f"(CPU the least of 2 runs), relative to a single start:")
