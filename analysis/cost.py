@@ -6,7 +6,9 @@
 A trial's cost is its `wall_time` in trials.csv (one worker per core, so about its CPU time). A trial whose
 hash an earlier sweep of the table already holds (e.g. transfer's trials evaluated on the human they were
 trained against are s0's) is counted once, under the first sweep. "planned" is the number of jobs the sweep
-file's `hydra.sweeper.params` expand to at this scale (Hydra's override parser), for the whole design.
+file's `hydra.sweeper.params` expand to at this scale (Hydra's override parser), for the whole design; "done"
+counts every exported trial, so it exceeds "planned" where commands ran more (a companion command, a powered
+follow-up's extra seeds: sweeps/README.md).
 "left" estimates what the rest would cost: for each learner and n_samples, the planned jobs not done yet times
 the mean wall_time of the sweep's own exported trials of that learner and size, else of any sweep's (any human),
 else the learner's mean over all sizes; '?' where no trial of the learner exists (the total then shows the
@@ -110,7 +112,8 @@ def render(t: pd.DataFrame, scale: str) -> str:
              "'new': not in an earlier sweep of the table; 'left-h': estimated trial-hours of the planned jobs "
              "not done, from the mean wall_time of exported trials of the same learner and n_samples, "
              "the sweep's own first; 'wall-min': summed wall minutes of its recorded commands, '>=' a lower bound "
-             "where some trials ran under unrecorded ones, '-' none recorded)",
+             "where some trials ran under unrecorded ones, '-' none recorded; 'done' above 'planned': trials of "
+             "commands beyond the sweep file's design, e.g. a companion command or a powered follow-up's extra seeds)",
              f"{'sweep':<18} {'planned':>7} {'done':>5} {'new':>5} {'trial-h':>8} {'left-h':>7} {'wall-min':>9}  "
              "by learner"]
     lines += [f"{r.sweep:<18} {r.planned:>7} {r.done:>5} {r.new:>5} {r.trial_hours:>8.2f} {_hours(r.left_hours):>7} "

@@ -133,6 +133,7 @@ def main(argv: list[str] | None = None) -> int:
           f"pilot: {args.results}/{args.scale}")
     for c in verdicts.COMPARISONS:
         try:
+            c = data.followed_up(c)  # decided from its follow-up sweep where that holds both arms
             c = replace(c, a=data.resolve(c.a), b=data.resolve(c.b))  # show the n_samples "max" stands for
             paired = data.paired(c)
         except (LookupError, ValueError) as e:

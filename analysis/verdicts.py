@@ -72,6 +72,9 @@ class Comparison:
     b: Arm
     kind: str = "superiority"
     measure: str = "reward"
+    # A powered follow-up: a sweep that re-runs both arms with the seeds or test episodes the power helper asked
+    # for (e.g. sweeps/sweep/transfer_episodes.yaml). Where it holds both arms, the row is decided from it alone.
+    follow_up: str | None = None
 
     @property
     def label(self) -> str:
@@ -130,11 +133,13 @@ def _comparisons() -> list[Comparison]:
     for h in TRANSFER_BETTER:
         c.append(Comparison("7", "trained on the original human, ToM does better against this one",
                             Arm("tom", M, h, "transfer", "default"), Arm("mb_i", M, h, "transfer", "default")))
+    # Two of these rows are followed up with more test episodes at the same seeds (sweeps/sweep/transfer_episodes.yaml)
+    more = {("mb_i", "blindspot_protective"): "transfer_episodes", ("tom", "lane_prediction"): "transfer_episodes"}
     for h in TRANSFER_SAME:
         for learner in ("tom", "mb_i"):
             c.append(Comparison("7", "this human is close enough to the original that the model keeps its performance",
                                 Arm(learner, M, h, "transfer", "default"), Arm(learner, M, "default", "transfer", "default"),
-                                "equivalence"))
+                                "equivalence", follow_up=more.get((learner, h))))
     c += [
         Comparison("U", "ToM starts higher at 0 samples", Arm("tom", 0, sweep="s0_unbounded"),
                    Arm("mb_i", 0, sweep="s0_unbounded")),
@@ -258,6 +263,17 @@ class Results:
         long = episodes[episodes["trial_hash"].isin(sel["trial_hash"])].merge(sel[["trial_hash", "seed"]], on="trial_hash")
         return wide(long, measure)
 
+    def followed_up(self, c: Comparison) -> Comparison:
+        """The comparison on its follow-up sweep where that sweep has trials of both arms, else as declared."""
+        if c.follow_up is None:
+            return c
+        moved = replace(c, a=replace(c.a, sweep=c.follow_up), b=replace(c.b, sweep=c.follow_up))
+        try:
+            self.resolve(moved.a), self.resolve(moved.b)
+        except LookupError:
+            return c
+        return moved
+
     def paired(self, c: Comparison) -> Paired:
         """The two arms paired on the test episodes. A deterministic arm's one trial is repeated for each seed of
         the other arm (so the pair is by seed, and the seed variance is the other arm's); two deterministic arms
@@ -294,6 +310,7 @@ def evaluate(data: Results, comparisons: list[Comparison] = COMPARISONS, margin:
     rows = []
     for c in comparisons:
         try:
+            c = data.followed_up(c)
             c = replace(c, a=data.resolve(c.a), b=data.resolve(c.b))  # the row shows the n_samples "max" stands for
             paired = data.paired(c)
         except LookupError as e:

@@ -291,6 +291,23 @@ def test_an_arm_needs_one_trial_per_seed_and_says_which_keys_tell_them_apart(tmp
     assert row.verdict == "inconclusive" and row.note.startswith("cannot compare: tom n=0 [s0]: more than one trial")
 
 
+def test_a_row_with_a_follow_up_sweep_is_decided_from_it_once_it_holds_both_arms(tmp_path):
+    synthetic_export(tmp_path, {("tom", 0): -26.0, ("mb_off", 0): -26.5}, episodes=20)
+    row = verdicts.Comparison("x", "", verdicts.Arm("tom", 0), verdicts.Arm("mb_off", 0), "equivalence",
+                              follow_up="s0_more")
+    data = verdicts.Results(tmp_path, "paper")
+    assert data.followed_up(row) == row  # no follow-up exported: the row as declared
+    synthetic_export(tmp_path, {("tom", 0): -26.0}, episodes=60, sweep="s0_more")
+    assert verdicts.Results(tmp_path, "paper").followed_up(row) == row  # only one arm followed up yet
+    synthetic_export(tmp_path, {("mb_off", 0): -26.5}, episodes=60, sweep="s0_more")
+    data = verdicts.Results(tmp_path, "paper")
+    moved = data.followed_up(row)
+    assert (moved.a.sweep, moved.b.sweep) == ("s0_more", "s0_more")
+    [result] = verdicts.evaluate(data, [row], n_resamples=500)
+    assert result.comparison.label == "tom n=0 [s0_more] ≈ mb_off n=0 [s0_more]"
+    assert data.paired(moved).describe() == "5 x 60"
+
+
 def test_a_deterministic_arm_is_paired_with_every_seed_of_the_other(tmp_path):
     synthetic_export(tmp_path, {("tom", 2000): -30.0})
     synthetic_export(tmp_path, {("oracle", 0): -25.0}, seeds=1)  # merged into the same export: one trial

@@ -46,7 +46,7 @@ def members(db: Path, parent: str) -> dict[str, str]:
 
 def test_there_is_a_sweep_per_figure_and_per_ablation():
     assert SWEEPS == ["ablation_horizon", "ablation_offpolicy", "ablation_starts", "aggressive", "s0", "s0_ppo",
-                      "s0_unbounded", "simmods", "transfer"]
+                      "s0_unbounded", "simmods", "transfer", "transfer_episodes"]
 
 
 @pytest.mark.parametrize("scale", ["smoke", "paper"])
@@ -73,6 +73,15 @@ def test_paper_scale_is_the_papers_design():
 def test_command_line_values_override_the_sweep_file():
     cfg = composed("+sweep=s0", "n_test_episodes=1", "learner=oracle")
     assert cfg["n_test_episodes"] == 1 and cfg["learner"]["name"] == "oracle"
+
+
+def test_transfer_episodes_is_the_transfer_sweep_with_the_test_episodes_the_power_helper_asked_for():
+    params, _ = swept("transfer_episodes", "paper")
+    assert (params["learner"], params["human"], params["n_test_episodes"]) == ("mb_i", "blindspot_protective,default", "102")
+    same = ["human=blindspot_protective", "learner=mb_i", "n_samples=2000", "n_test_episodes=102"]
+    follow_up, transfer = (composed(f"+sweep={s}", *same) for s in ("transfer_episodes", "transfer"))
+    assert trial_hash(follow_up) == trial_hash(transfer)  # the same trial, whichever sweep runs it
+    assert trial_hash(follow_up) != trial_hash(composed("+sweep=transfer", *same[:3]))  # 50 episodes: another trial
 
 
 def test_transfer_trains_against_the_default_human_and_shares_s0s_trials():
