@@ -112,7 +112,8 @@ def _comparisons() -> list[Comparison]:
         Comparison("3", "MB-OFF fails to improve", Arm("mb_off", M), Arm("mb_off", 0), "equivalence"),
         Comparison("3", "MB-ON also fails to improve", Arm("mb_on", M), Arm("mb_on", 0), "equivalence"),
         Comparison("4", "MB-I improves with data", Arm("mb_i", M), Arm("mb_i", 0)),
-        Comparison("4", "MB-I gets up to the ToM performance", Arm("mb_i", M), Arm("tom", M), "equivalence"),
+        Comparison("4", "MB-I gets up to the ToM performance", Arm("mb_i", M), Arm("tom", M), "equivalence",
+                   follow_up="s0_episodes"),  # more test episodes at the same seeds (sweeps/sweep/s0_episodes.yaml)
     ]
     # "not able to achieve anywhere near the performance of the other methods considered" (paper, Summary): each
     # model-based learner at its largest size against PPO at its largest budget (10^6 env steps at paper scale)

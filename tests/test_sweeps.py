@@ -44,9 +44,9 @@ def members(db: Path, parent: str) -> dict[str, str]:
 
 # --- composition --------------------------------------------------------------------------------------------
 
-def test_there_is_a_sweep_per_figure_and_per_ablation():
-    assert SWEEPS == ["ablation_horizon", "ablation_offpolicy", "ablation_starts", "aggressive", "s0", "s0_ppo",
-                      "s0_unbounded", "simmods", "transfer", "transfer_episodes"]
+def test_there_is_a_sweep_per_figure_per_ablation_and_per_powered_follow_up():
+    assert SWEEPS == ["ablation_horizon", "ablation_offpolicy", "ablation_starts", "aggressive", "s0", "s0_episodes",
+                      "s0_ppo", "s0_unbounded", "simmods", "transfer", "transfer_episodes"]
 
 
 @pytest.mark.parametrize("scale", ["smoke", "paper"])

@@ -4,10 +4,11 @@
 # the verdict table's last column) asks for more test episodes at the same 5 seeds rather than more seeds:
 #   mb_i, blindspot_protective (trained on default) ≈ mb_i on default     5 seeds x 102 episodes
 #   tom, lane_prediction (trained on default) ≈ tom on default            5 seeds x 194 episodes
-# This sweep re-runs both arms of each row with that many test episodes (the first 50 are the transfer sweep's:
-# the test episodes are one fixed sequence, Scenario.test_starts). The models are the transfer sweep's (same
-# config and seed: the trained-model cache serves them where it holds them). analysis/verdicts.py decides the two
-# rows again from this sweep (rows "7e"); the transfer sweep's own rows stay as they were run.
+# This sweep re-runs both arms of each row with that many test episodes: the test starts are one fixed sequence
+# (Scenario.test_starts), so the first 50 are the transfer sweep's. The models have the transfer sweep's configs
+# and seeds; a machine whose cache lacks them trains them again, and a network trained on another machine
+# differs by rounding (benchmarks/results/cross_machine.txt), so both arms of a row run here, on one machine, and
+# analysis/verdicts.py decides the row from this sweep alone once it holds both arms (Comparison.follow_up).
 # Two commands, one per row (a basic sweeper runs one cartesian product):
 #   python -m hri_bench -m +sweep=transfer_episodes [scale=paper]
 #   python -m hri_bench -m +sweep=transfer_episodes [scale=paper] learner=tom human=lane_prediction,default n_test_episodes=194
