@@ -73,7 +73,8 @@ class Comparison:
     kind: str = "superiority"
     measure: str = "reward"
     # A powered follow-up: a sweep that re-runs both arms with the seeds or test episodes the power helper asked
-    # for (e.g. sweeps/sweep/transfer_episodes.yaml). Where it holds both arms, the row is decided from it alone.
+    # for (e.g. sweeps/sweep/transfer_episodes.yaml). Once it holds both arms at every seed the declared arms
+    # have, the row is decided from it alone (Results.followed_up).
     follow_up: str | None = None
 
     @property
@@ -163,7 +164,8 @@ def _comparisons() -> list[Comparison]:
         # every black box is one pre-trained network per seed, but each learner's own n = 0 trials are its
         # baseline: mb_off's there ran on another machine, whose pre-training differs (RESULTS, top)
         Comparison("S", "(Finding 2 with a single warm start) ToM's reward improves with off-policy data",
-                   Arm("tom", M, sweep=one), Arm("tom", 0, sweep=one)),
+                   Arm("tom", M, sweep=one), Arm("tom", 0, sweep=one),
+                   follow_up="ablation_starts_episodes"),  # more test episodes at the same seeds
         Comparison("S", "(Finding 3 with a single warm start) MB-ON fails to improve", Arm("mb_on", M, sweep=one),
                    Arm("mb_on", 0, sweep=one), "equivalence"),
         Comparison("S", "(Finding 4 with a single warm start) MB-I improves with data", Arm("mb_i", M, sweep=one),
@@ -265,15 +267,24 @@ class Results:
         return wide(long, measure)
 
     def followed_up(self, c: Comparison) -> Comparison:
-        """The comparison on its follow-up sweep where that sweep has trials of both arms, else as declared."""
+        """The comparison on its follow-up sweep where that sweep holds both arms at every seed the declared arms
+        have (a follow-up still running is not looked at early), else as declared."""
         if c.follow_up is None:
             return c
         moved = replace(c, a=replace(c.a, sweep=c.follow_up), b=replace(c.b, sweep=c.follow_up))
         try:
-            self.resolve(moved.a), self.resolve(moved.b)
+            for new, old in ((moved.a, c.a), (moved.b, c.b)):
+                if not self._seeds(old) <= self._seeds(new):
+                    return c
         except LookupError:
             return c
         return moved
+
+    def _seeds(self, arm: Arm) -> set[int]:
+        """The seeds of an arm's trials (at the n_samples it resolves to); LookupError if it has none."""
+        arm = self.resolve(arm)
+        sel = self._matching(arm)
+        return set(sel.loc[sel["n_samples"] == arm.n_samples, "seed"].astype(int))
 
     def paired(self, c: Comparison) -> Paired:
         """The two arms paired on the test episodes. A deterministic arm's one trial is repeated for each seed of

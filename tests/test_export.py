@@ -299,6 +299,8 @@ def test_a_row_with_a_follow_up_sweep_is_decided_from_it_once_it_holds_both_arms
     assert data.followed_up(row) == row  # no follow-up exported: the row as declared
     synthetic_export(tmp_path, {("tom", 0): -26.0}, episodes=60, sweep="s0_more")
     assert verdicts.Results(tmp_path, "paper").followed_up(row) == row  # only one arm followed up yet
+    synthetic_export(tmp_path, {("mb_off", 0): -26.5}, seeds=3, episodes=60, sweep="s0_more")
+    assert verdicts.Results(tmp_path, "paper").followed_up(row) == row  # still running: 3 of the pilot's 5 seeds
     synthetic_export(tmp_path, {("mb_off", 0): -26.5}, episodes=60, sweep="s0_more")
     data = verdicts.Results(tmp_path, "paper")
     moved = data.followed_up(row)

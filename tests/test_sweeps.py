@@ -45,7 +45,8 @@ def members(db: Path, parent: str) -> dict[str, str]:
 # --- composition --------------------------------------------------------------------------------------------
 
 def test_there_is_a_sweep_per_figure_per_ablation_and_per_powered_follow_up():
-    assert SWEEPS == ["ablation_horizon", "ablation_offpolicy", "ablation_starts", "aggressive", "s0", "s0_episodes",
+    assert SWEEPS == ["ablation_horizon", "ablation_offpolicy", "ablation_starts", "ablation_starts_episodes", "aggressive",
+                      "s0", "s0_episodes",
                       "s0_ppo", "s0_unbounded", "simmods", "transfer", "transfer_episodes"]
 
 
