@@ -292,3 +292,25 @@ def test_a_diverging_best_response_raises_a_clear_error():
 
     with pytest.raises(PlannerDivergedError, match="best response diverged: non-finite"):
         newton_maximize(f, torch.zeros(2, 3, dtype=DTYPE))
+
+
+def test_a_diverging_row_can_be_dropped_while_the_others_converge_as_before():
+    """on_nonfinite="drop" (the planner's models): the diverging row comes back NaN and marked, the rest unchanged."""
+    c = torch.tensor([[0.3, -0.2], [0.1, 0.4], [-0.5, 0.2]], dtype=DTYPE)
+
+    def f(u, idx):
+        d = u - c[idx]
+        fine = -torch.cosh(d).sum(-1)
+        return torch.where(idx == 1, fine + torch.log(u[:, 0] - 10.0), fine)  # row 1: log of a negative number
+
+    dropped = newton_maximize(f, torch.zeros(3, 2, dtype=DTYPE), tol=1e-10, on_nonfinite="drop")
+    assert dropped.diverged.tolist() == [False, True, False] and torch.isnan(dropped.u[1]).all()
+    assert dropped.converged.tolist() == [True, False, True]
+    torch.testing.assert_close(dropped.hessian[1], -torch.eye(2, dtype=DTYPE))
+    keep = torch.tensor([0, 2])
+
+    def g(u, idx):
+        return f(u, keep[idx])
+
+    healthy = newton_maximize(g, torch.zeros(2, 2, dtype=DTYPE), tol=1e-10)
+    torch.testing.assert_close(dropped.u[keep], healthy.u, rtol=0, atol=0)

@@ -42,10 +42,11 @@ class BestResponse:
         return f
 
     def solve(self, sit: Situation, u_R: torch.Tensor, warm: torch.Tensor,
-              theta: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+              theta: torch.Tensor | None = None, on_nonfinite: str = "raise") -> tuple[torch.Tensor, torch.Tensor]:
         """Best responses (b, T, 2) and their Hessians (b, 2T, 2T), Newton from the warm start (b, T, 2).
 
         theta: the human's weights (F,) (default: the reward's own), or per row (b, F) (eager only: IRL).
+        on_nonfinite: a row whose solve turns non-finite raises ("raise") or comes back NaN ("drop", newton_maximize).
         """
         T = self.horizon
         u0 = warm[:, :T].reshape(-1, 2 * T)
@@ -63,7 +64,7 @@ class BestResponse:
             def vgh(u: torch.Tensor, idx: torch.Tensor) -> tuple[torch.Tensor, ...]:
                 return k.vgh(u, x_H[idx], others[idx], trucks[idx], th)
 
-            res = newton_maximize(f, u0, tol=self.tol, max_iter=self.max_iter, vgh=vgh)
+            res = newton_maximize(f, u0, tol=self.tol, max_iter=self.max_iter, vgh=vgh, on_nonfinite=on_nonfinite)
         self.last_converged = res.converged
         return res.u.view(-1, T, 2), res.hessian
 

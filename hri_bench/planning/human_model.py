@@ -89,8 +89,11 @@ class BestResponseModel(HumanModel):
         return self.best_response(ctx.situation.index(idx), u_R, ctx.warm_H[idx], self.theta)
 
     def respond(self, ctx: PlanContext, idx: torch.Tensor, u_R: torch.Tensor) -> Response:
+        # A robot plan under which the modelled human's solve diverges is predicted as NaN, so the planner's line
+        # search rejects that trial plan instead of the whole batch failing (a rare extreme trial step: one
+        # test episode in 1522 of a single-start ToM, docs/RESULTS.md, Powered follow-ups).
         br, sit, u_R = self.best_response, ctx.situation.index(idx), u_R.detach()
-        u_H, hess = br.solve(sit, u_R, ctx.warm_H[idx], self.theta)
+        u_H, hess = br.solve(sit, u_R, ctx.warm_H[idx], self.theta, on_nonfinite="drop")
         return Response(u_H, lambda g: br.pullback(sit, u_R, u_H, hess, g, self.theta))
 
 

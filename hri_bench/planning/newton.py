@@ -43,6 +43,7 @@ class NewtonResult:
     grad_norm: torch.Tensor  # (B,) max-abs gradient at u
     converged: torch.Tensor  # (B,) bool
     iterations: int
+    diverged: torch.Tensor | None = None  # (B,) bool, with on_nonfinite="drop": rows returned as NaN
 
 
 def newton_maximize(
@@ -53,11 +54,18 @@ def newton_maximize(
     max_backtracks: int = 30,
     armijo: float = 1e-4,
     vgh: Callable[[torch.Tensor, torch.Tensor], tuple[torch.Tensor, ...]] | None = None,
+    on_nonfinite: str = "raise",
 ) -> NewtonResult:
     """Maximise f independently for each of the B rows of u0, stopping each row at max|grad| < tol.
 
     `vgh(u, idx)` gives f's values, gradients and Hessians (default: `value_grad_hessian` of f).
+    A row whose value, gradient (or, with "drop", Hessian) turns non-finite raises PlannerDivergedError
+    (`on_nonfinite="raise"`), or (`"drop"`) leaves the working set with u = NaN, Hessian -I and `diverged`
+    set, the other rows going on unchanged: a caller that can reject that row's problem (the outer line
+    search rejects a trial plan whose predicted response is NaN) need not fail the whole batch.
     """
+    if on_nonfinite not in ("raise", "drop"):
+        raise ValueError(f"on_nonfinite must be 'raise' or 'drop', got {on_nonfinite!r}")
     if vgh is None:
         def vgh(u: torch.Tensor, idx: torch.Tensor) -> tuple[torch.Tensor, ...]:
             return value_grad_hessian(f, u, idx)
@@ -67,12 +75,24 @@ def newton_maximize(
     hess = torch.zeros(B, n, n, dtype=u.dtype)
     gnorm = torch.full((B,), float("inf"), dtype=u.dtype)
     converged = torch.zeros(B, dtype=torch.bool)
+    diverged = torch.zeros(B, dtype=torch.bool)
     active = torch.arange(B)
     val, g, h = vgh(u, active)
     it = 1
     while True:
-        if not (torch.isfinite(val).all() and torch.isfinite(g).all()):
-            raise PlannerDivergedError("best response diverged: non-finite reward or gradient of the human's plan")
+        finite = torch.isfinite(val) & torch.isfinite(g).all(-1)
+        if on_nonfinite == "drop":
+            finite &= torch.isfinite(h).flatten(1).all(-1)
+        if not finite.all():
+            if on_nonfinite == "raise":
+                raise PlannerDivergedError("best response diverged: non-finite reward or gradient of the human's plan")
+            lost = active[~finite]
+            diverged[lost] = True
+            u[lost] = float("nan")
+            hess[lost] = -torch.eye(n, dtype=u.dtype)
+            active, val, g, h = active[finite], val[finite], g[finite], h[finite]
+            if active.numel() == 0:
+                break
         hess[active] = h
         gn = g.abs().amax(-1)
         gnorm[active] = gn
@@ -111,4 +131,4 @@ def newton_maximize(
             t_val[bad], t_g[bad], t_h[bad] = vgh(trial[bad], active[bad])
         u[active] = trial
         val, g, h = t_val, t_g, t_h
-    return NewtonResult(u, hess, gnorm, converged, it)
+    return NewtonResult(u, hess, gnorm, converged, it, diverged)
