@@ -105,22 +105,30 @@ def table(results: Path, scale: str, sweeps: Path = SWEEPS) -> pd.DataFrame:
 
 
 def render(t: pd.DataFrame, scale: str) -> str:
-    total = t[["planned", "done", "new", "trial_hours"]].sum()
-    left = _hours(t["left_hours"].sum()) if t["left_hours"].notna().all() else f">={t['left_hours'].sum():.2f}"
-    wall = _minutes(t["wall_min"].sum(), bool(t["wall_complete"].all() and t["wall_min"].notna().all()))
+    w = max([18, *map(len, t["sweep"])])
     lines = [f"cost of the {scale}-scale sweeps in the export (trial-hours = summed trials.csv wall_time / 3600; "
              "'new': not in an earlier sweep of the table; 'left-h': estimated trial-hours of the planned jobs "
              "not done, from the mean wall_time of exported trials of the same learner and n_samples, "
              "the sweep's own first; 'wall-min': summed wall minutes of its recorded commands, '>=' a lower bound "
              "where some trials ran under unrecorded ones, '-' none recorded; 'done' above 'planned': trials of "
              "commands beyond the sweep file's design, e.g. a companion command or a powered follow-up's extra seeds)",
-             f"{'sweep':<18} {'planned':>7} {'done':>5} {'new':>5} {'trial-h':>8} {'left-h':>7} {'wall-min':>9}  "
+             f"{'sweep':<{w}} {'planned':>7} {'done':>5} {'new':>5} {'trial-h':>8} {'left-h':>7} {'wall-min':>9}  "
              "by learner"]
-    lines += [f"{r.sweep:<18} {r.planned:>7} {r.done:>5} {r.new:>5} {r.trial_hours:>8.2f} {_hours(r.left_hours):>7} "
+    lines += [f"{r.sweep:<{w}} {r.planned:>7} {r.done:>5} {r.new:>5} {r.trial_hours:>8.2f} {_hours(r.left_hours):>7} "
               f"{_minutes(r.wall_min, r.wall_complete):>9}  {r.by_learner}" for r in t.itertuples()]
-    lines.append(f"{'total':<18} {int(total.planned):>7} {int(total.done):>5} {int(total.new):>5} "
-                 f"{total.trial_hours:>8.2f} {left:>7} {wall:>9}")
+    design = t[t["sweep"].isin(ORDER)]
+    if len(design) < len(t):  # other sweep files (powered follow-ups): the paper's design is a tracked figure
+        lines.append(_total_line("paper design", design, w))
+    lines.append(_total_line("total", t, w))
     return "\n".join(lines) + "\n"
+
+
+def _total_line(label: str, t: pd.DataFrame, w: int) -> str:
+    total = t[["planned", "done", "new", "trial_hours"]].sum()
+    left = _hours(t["left_hours"].sum()) if t["left_hours"].notna().all() else f">={t['left_hours'].sum():.2f}"
+    wall = _minutes(t["wall_min"].sum(), bool(t["wall_complete"].all() and t["wall_min"].notna().all()))
+    return (f"{label:<{w}} {int(total.planned):>7} {int(total.done):>5} {int(total.new):>5} "
+            f"{total.trial_hours:>8.2f} {left:>7} {wall:>9}")
 
 
 def _hours(h: float) -> str:

@@ -267,15 +267,15 @@ class Results:
         return wide(long, measure)
 
     def followed_up(self, c: Comparison) -> Comparison:
-        """The comparison on its follow-up sweep where that sweep holds both arms at every seed the declared arms
-        have (a follow-up still running is not looked at early), else as declared."""
+        """The comparison on its follow-up sweep where that sweep holds both arms at every seed the declared row
+        pairs (the seeds its two arms share; a follow-up still running is not looked at early), else as declared."""
         if c.follow_up is None:
             return c
         moved = replace(c, a=replace(c.a, sweep=c.follow_up), b=replace(c.b, sweep=c.follow_up))
         try:
-            for new, old in ((moved.a, c.a), (moved.b, c.b)):
-                if not self._seeds(old) <= self._seeds(new):
-                    return c
+            pilot = self._seeds(c.a) & self._seeds(c.b)
+            if not pilot <= self._seeds(moved.a) & self._seeds(moved.b):
+                return c
         except LookupError:
             return c
         return moved

@@ -211,7 +211,8 @@ def test_the_cost_table_counts_a_trial_two_sweeps_share_once(tmp_path):
     assert t.loc["transfer", ["done", "new"]].tolist() == [2, 0] and t.loc["transfer", "trial_hours"] == 0
     assert t.loc["s0", "trial_hours"] == pytest.approx(4 * 60 / 3600)
     assert t.loc["simmods", ["planned", "done"]].tolist() == [630, 0] and t.loc["s0_ppo", "planned"] == 28
-    assert "total" in cost.render(t.reset_index(), "paper")
+    text = cost.render(t.reset_index(), "paper")
+    assert "total" in text and "paper design" in text  # follow-up sweep files are listed beside the paper's design
     assert pd.isna(t.loc["s0", "left_hours"])  # no mb_* trial anywhere to estimate their cost from
 
 
@@ -301,6 +302,8 @@ def test_a_row_with_a_follow_up_sweep_is_decided_from_it_once_it_holds_both_arms
     assert verdicts.Results(tmp_path, "paper").followed_up(row) == row  # only one arm followed up yet
     synthetic_export(tmp_path, {("mb_off", 0): -26.5}, seeds=3, episodes=60, sweep="s0_more")
     assert verdicts.Results(tmp_path, "paper").followed_up(row) == row  # still running: 3 of the pilot's 5 seeds
+    synthetic_export(tmp_path, {("mb_off", 0): -26.5}, seeds=8, episodes=20)  # the pilot's own sweep gains seeds:
+    assert verdicts.Results(tmp_path, "paper").followed_up(row) == row  # the row still pairs only seeds 0-4
     synthetic_export(tmp_path, {("mb_off", 0): -26.5}, episodes=60, sweep="s0_more")
     data = verdicts.Results(tmp_path, "paper")
     moved = data.followed_up(row)
