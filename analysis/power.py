@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 from scipy import stats
@@ -133,8 +133,7 @@ def main(argv: list[str] | None = None) -> int:
           f"pilot: {args.results}/{args.scale}")
     for c in verdicts.COMPARISONS:
         try:
-            c = data.followed_up(c)  # decided from its follow-up sweep where that holds both arms
-            c = replace(c, a=data.resolve(c.a), b=data.resolve(c.b))  # show the n_samples "max" stands for
+            c = data.decided_on(c)  # its follow-up where complete, n_samples "max" resolved
             paired = data.paired(c)
         except (LookupError, ValueError) as e:
             print(f"{c.finding}\t{c.label}\tno pilot: {e}")

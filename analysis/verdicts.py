@@ -73,8 +73,8 @@ class Comparison:
     kind: str = "superiority"
     measure: str = "reward"
     # A powered follow-up: a sweep that re-runs both arms with the seeds or test episodes the power helper asked
-    # for (e.g. sweeps/sweep/transfer_episodes.yaml). Once it holds both arms at every seed the declared arms
-    # have, the row is decided from it alone (Results.followed_up).
+    # for (e.g. sweeps/sweep/transfer_episodes.yaml). Once it holds both arms at every seed the declared row
+    # pairs, the row is decided from it alone (Results.followed_up).
     follow_up: str | None = None
 
     @property
@@ -136,12 +136,12 @@ def _comparisons() -> list[Comparison]:
         c.append(Comparison("7", "trained on the original human, ToM does better against this one",
                             Arm("tom", M, h, "transfer", "default"), Arm("mb_i", M, h, "transfer", "default")))
     # Two of these rows are followed up with more test episodes at the same seeds (sweeps/sweep/transfer_episodes.yaml)
-    more = {("mb_i", "blindspot_protective"): "transfer_episodes", ("tom", "lane_prediction"): "transfer_episodes"}
+    more = {("mb_i", "blindspot_protective"), ("tom", "lane_prediction")}
     for h in TRANSFER_SAME:
         for learner in ("tom", "mb_i"):
             c.append(Comparison("7", "this human is close enough to the original that the model keeps its performance",
                                 Arm(learner, M, h, "transfer", "default"), Arm(learner, M, "default", "transfer", "default"),
-                                "equivalence", follow_up=more.get((learner, h))))
+                                "equivalence", follow_up="transfer_episodes" if (learner, h) in more else None))
     c += [
         Comparison("U", "ToM starts higher at 0 samples", Arm("tom", 0, sweep="s0_unbounded"),
                    Arm("mb_i", 0, sweep="s0_unbounded")),
@@ -280,6 +280,12 @@ class Results:
             return c
         return moved
 
+    def decided_on(self, c: Comparison) -> Comparison:
+        """The comparison as it is decided: on its follow-up where that is complete, with n_samples "max" resolved
+        to the number it stands for (what the table shows); LookupError if an arm has no trials."""
+        c = self.followed_up(c)
+        return replace(c, a=self.resolve(c.a), b=self.resolve(c.b))
+
     def _seeds(self, arm: Arm) -> set[int]:
         """The seeds of an arm's trials (at the n_samples it resolves to); LookupError if it has none."""
         arm = self.resolve(arm)
@@ -322,8 +328,7 @@ def evaluate(data: Results, comparisons: list[Comparison] = COMPARISONS, margin:
     rows = []
     for c in comparisons:
         try:
-            c = data.followed_up(c)
-            c = replace(c, a=data.resolve(c.a), b=data.resolve(c.b))  # the row shows the n_samples "max" stands for
+            c = data.decided_on(c)
             paired = data.paired(c)
         except LookupError as e:
             rows.append(Row(c, None, f"no data: {e}"))

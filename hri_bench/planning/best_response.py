@@ -51,7 +51,8 @@ class BestResponse:
         T = self.horizon
         u0 = warm[:, :T].reshape(-1, 2 * T)
         if theta is not None and theta.dim() > 1:
-            res = newton_maximize(self.objective(sit, u_R.detach(), theta), u0, tol=self.tol, max_iter=self.max_iter)
+            res = newton_maximize(self.objective(sit, u_R.detach(), theta), u0, tol=self.tol, max_iter=self.max_iter,
+                                  on_nonfinite=on_nonfinite)
         else:
             dyn, k = self.reward.dynamics, self.kernels
             x_H, th = sit.x_H, self.reward.theta if theta is None else theta
