@@ -10,6 +10,7 @@ A trial stopped by SIGTERM/SIGINT ends KILLED, tagged ``hri_bench.stop_reason``;
 
 from __future__ import annotations
 
+import fcntl
 import json
 import logging
 import os
@@ -62,16 +63,36 @@ def tracking_uri(uri: str | None) -> str:
     return uri
 
 
+@contextmanager
+def _creation_lock(uri: str) -> Iterator[None]:
+    """Hold an exclusive lock on a sqlite store's directory while the store or an experiment may be created.
+
+    Two commands started at once on a new database would both run MLflow's schema migrations on it (one fails:
+    'table _alembic_tmp_metrics already exists') or both create the experiment; under the lock the second finds
+    them made. flock on the directory leaves no file behind; a tracking server needs no lock.
+    """
+    if not uri.startswith("sqlite:///") or not Path(uri[len("sqlite:///"):]).parent.is_dir():
+        yield
+        return
+    fd = os.open(Path(uri[len("sqlite:///"):]).parent, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
 def ensure_experiment(uri: str, experiment: str) -> str:
     """Create the database and experiment if missing (once, before parallel workers); returns its id."""
     mlflow.set_tracking_uri(uri)
-    exp = mlflow.get_experiment_by_name(experiment)
-    if exp:
-        return exp.experiment_id
     artifacts = None
     if uri.startswith("sqlite:///"):  # artifacts beside the database, not in ./mlruns (a file-store name)
         artifacts = (Path(uri[len("sqlite:///"):]).parent / "mlartifacts").as_uri()
-    return mlflow.create_experiment(experiment, artifact_location=artifacts, tags={KIND_TAG: KIND})
+    with _creation_lock(uri):  # another command may be making the database or the experiment
+        exp = mlflow.get_experiment_by_name(experiment)
+        if exp:
+            return exp.experiment_id
+        return mlflow.create_experiment(experiment, artifact_location=artifacts, tags={KIND_TAG: KIND})
 
 
 def runs_url(uri: str, experiment: str, ui: str = "http://127.0.0.1:5000") -> str:
@@ -102,7 +123,8 @@ def check_store(uri: str) -> None:
     elif uri.startswith("sqlite:///"):
         _check_sqlite(Path(uri[len("sqlite:///"):]), where)
     try:
-        MlflowClient(uri).search_experiments(max_results=1)
+        with _creation_lock(uri):  # a new database's tables are made here, by one command at a time
+            MlflowClient(uri).search_experiments(max_results=1)
     except Exception as e:  # noqa: BLE001 - whatever MLflow or its database driver raises, as one line
         raise ConfigError(f"{where}: {_first_line(e)}") from None
 

@@ -3,6 +3,7 @@ exit code 2, and no MLflow run; in a sweep, one line per failed trial beside the
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import signal
 import sqlite3
@@ -223,6 +224,33 @@ def test_a_sweep_on_an_unreachable_store_stops_at_once_in_one_line(tmp_path, mon
     assert res.returncode != 0 and time.monotonic() - start < 30
     assert res.stderr.strip() == "hri_bench: error: tracking.uri http://127.0.0.1:9: no MLflow tracking server " \
                                  "answers ([Errno 111] Connection refused)"
+
+
+def _open_store(uri: str, barrier, answers) -> None:
+    """One command's start on the store (a spawned process): check it, then make the experiment."""
+    from hri_bench import tracking
+    barrier.wait()
+    try:
+        tracking.check_store(uri)
+        answers.put(tracking.ensure_experiment(uri, "hri_bench"))
+    except Exception as e:  # noqa: BLE001 - the test reports what went wrong
+        answers.put(f"{type(e).__name__}: {e}")
+
+
+def test_two_commands_started_at_once_on_a_new_store_both_run(tmp_path):
+    # Without a lock, both run MLflow's schema migrations on the new database and one fails
+    # ("table _alembic_tmp_metrics already exists"); with it, the second finds the tables and the experiment made.
+    ctx = multiprocessing.get_context("spawn")
+    for attempt in range(2):
+        uri = f"sqlite:///{tmp_path / f'mlflow{attempt}.db'}"
+        barrier, answers = ctx.Barrier(2), ctx.Queue()
+        procs = [ctx.Process(target=_open_store, args=(uri, barrier, answers)) for _ in range(2)]
+        for proc in procs:
+            proc.start()
+        got = [answers.get(timeout=120) for _ in procs]
+        for proc in procs:
+            proc.join()
+        assert got[0] == got[1] and got[0].isdigit(), got  # one experiment, the same id for both
 
 
 # --- signals: SIGTERM (a scheduler) and SIGINT end the trial's run KILLED, with the reason ----------------------
