@@ -76,6 +76,9 @@ class Comparison:
     # for (e.g. sweeps/sweep/transfer_episodes.yaml). Once it holds both arms at every seed the declared row
     # pairs, the row is decided from it alone (Results.followed_up).
     follow_up: str | None = None
+    # The follow-up's test episodes, where its sweep runs an arm at more than one size (transfer_episodes runs tom
+    # on the default human for two rows): both arms are then taken at this n_test_episodes.
+    follow_up_episodes: int | None = None
 
     @property
     def label(self) -> str:
@@ -135,13 +138,15 @@ def _comparisons() -> list[Comparison]:
     for h in TRANSFER_BETTER:
         c.append(Comparison("7", "trained on the original human, ToM does better against this one",
                             Arm("tom", M, h, "transfer", "default"), Arm("mb_i", M, h, "transfer", "default")))
-    # Two of these rows are followed up with more test episodes at the same seeds (sweeps/sweep/transfer_episodes.yaml)
-    more = {("mb_i", "blindspot_protective"), ("tom", "lane_prediction")}
+    # Three of these rows are followed up with more test episodes at the same seeds (sweeps/sweep/transfer_episodes.yaml),
+    # each at the number the power helper asked for (tom on the default human runs there at two of them)
+    more = {("mb_i", "blindspot_protective"): 102, ("tom", "lane_prediction"): 194, ("tom", "blindspot_protective"): 1310}
     for h in TRANSFER_SAME:
         for learner in ("tom", "mb_i"):
             c.append(Comparison("7", "this human is close enough to the original that the model keeps its performance",
                                 Arm(learner, M, h, "transfer", "default"), Arm(learner, M, "default", "transfer", "default"),
-                                "equivalence", follow_up="transfer_episodes" if (learner, h) in more else None))
+                                "equivalence", follow_up="transfer_episodes" if (learner, h) in more else None,
+                                follow_up_episodes=more.get((learner, h))))
     c += [
         Comparison("U", "ToM starts higher at 0 samples", Arm("tom", 0, sweep="s0_unbounded"),
                    Arm("mb_i", 0, sweep="s0_unbounded")),
@@ -197,7 +202,8 @@ def _comparisons() -> list[Comparison]:
     c += [
         Comparison("H", "with the 5-step planner ToM does not do worse than the true model", horizon("tom", M, 5),
                    horizon("oracle", 0, 5), "noninferiority"),
-        Comparison("H", "a 10-step planner helps the true model", horizon("oracle", 0, 10), horizon("oracle", 0, 5)),
+        Comparison("H", "a 10-step planner helps the true model", horizon("oracle", 0, 10), horizon("oracle", 0, 5),
+                   follow_up="ablation_horizon_episodes"),  # more test episodes (sweeps/sweep/ablation_horizon_episodes)
         Comparison("H", "with the 10-step planner the true model does better than ToM", horizon("oracle", 0, 10),
                    horizon("tom", M, 10)),
     ]
@@ -271,7 +277,9 @@ class Results:
         pairs (the seeds its two arms share; a follow-up still running is not looked at early), else as declared."""
         if c.follow_up is None:
             return c
-        moved = replace(c, a=replace(c.a, sweep=c.follow_up), b=replace(c.b, sweep=c.follow_up))
+        size = () if c.follow_up_episodes is None else (("params.n_test_episodes", str(c.follow_up_episodes)),)
+        moved = replace(c, a=replace(c.a, sweep=c.follow_up, where=c.a.where + size),
+                        b=replace(c.b, sweep=c.follow_up, where=c.b.where + size))
         try:
             pilot = self._seeds(c.a) & self._seeds(c.b)
             if not pilot <= self._seeds(moved.a) & self._seeds(moved.b):

@@ -6,6 +6,7 @@ The store is real: two tiny constant-velocity trials run by `python -m hri_bench
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -178,11 +179,13 @@ def test_an_export_holds_every_parent_run_of_a_sweep_not_only_the_latest(store, 
 # --- the verdict table from an export ----------------------------------------------------------------------------
 
 def synthetic_export(results: Path, means: dict[tuple[str, int], float], seeds: int = 5, episodes: int = 20,
-                     sweep: str = "s0", scale: str = "paper", extra: list[dict] | None = None) -> None:
-    """Write an export of one sweep whose arms (learner, n_samples) have these mean rewards (shared test starts)."""
+                     sweep: str = "s0", scale: str = "paper", extra: list[dict] | None = None,
+                     params: dict[str, str] | None = None) -> None:
+    """Write an export of one sweep whose arms (learner, n_samples) have these mean rewards (shared test starts);
+    `extra` rows copy the first trial with other values, `params` are more params of every other trial."""
     rng = np.random.default_rng(0)
     starts = rng.normal(0, 5, episodes)
-    rows, eps, params = [], [], []
+    params_of, rows, eps, params = params, [], [], []
     for (learner, n), mu in means.items():
         for seed in range(seeds):
             run = f"{learner}-{n}-{seed}"
@@ -191,11 +194,14 @@ def synthetic_export(results: Path, means: dict[tuple[str, int], float], seeds: 
                          "train_human": "default", "scenario": "merge", "n_samples": n, "seed": seed, "sweep": sweep,
                          "scale": scale, "trial_hash": f"h{run}", "test_reward": rewards.mean(), "wall_time": 60.0})
             eps += [{"run_id": run, "episode": e, "reward": r} for e, r in enumerate(rewards)]
-            params.append({"run_id": run, "params.seed": str(seed), "params.planner.starts": '["warm", "left"]'})
+            params.append({"run_id": run, "params.seed": str(seed), "params.planner.starts": '["warm", "left"]',
+                           **(params_of or {})})
     for row in extra or []:
-        rows.append({**rows[0], **row})
+        keys = {k: v for k, v in row.items() if k.startswith("params.")}
+        rows.append({**rows[0], **{k: v for k, v in row.items() if k not in keys}})
         eps += [{**e, "run_id": row["run_id"]} for e in eps if e["run_id"] == rows[0]["run_id"]]
-        params.append({**params[0], "run_id": row["run_id"], "params.planner.starts": '["warm"]'})
+        params.append({**params[0], "run_id": row["run_id"], "params.seed": str(rows[-1]["seed"]),
+                       **(keys or {"params.planner.starts": '["warm"]'})})
     frame, episodes_long = pd.DataFrame(rows)[[*COLUMNS, "test_reward", "wall_time"]], pd.DataFrame(eps)
     runs = SweepRuns(sweep, scale, "parent", "FINISHED", [], with_episode_rewards(frame, episodes_long), 0,
                      episodes_long, pd.DataFrame(params))
@@ -311,6 +317,24 @@ def test_a_row_with_a_follow_up_sweep_is_decided_from_it_once_it_holds_both_arms
     [result] = verdicts.evaluate(data, [row], n_resamples=500)
     assert result.comparison.label == "tom n=0 [s0_more] ≈ mb_off n=0 [s0_more]"
     assert data.paired(moved).describe() == "5 x 60"
+
+
+def test_a_follow_up_that_runs_an_arm_at_two_sizes_is_read_at_the_rows_own_number_of_test_episodes(tmp_path):
+    synthetic_export(tmp_path, {("tom", 0): -26.0, ("mb_off", 0): -26.5}, episodes=20)
+    size = "params.n_test_episodes"
+    extra = [{"run_id": f"tom-0-{s}-more", "seed": s, "trial_hash": f"htom-0-{s}-more", size: "90"} for s in range(5)]
+    synthetic_export(tmp_path, {("tom", 0): -26.0, ("mb_off", 0): -26.5}, episodes=60, sweep="s0_more", extra=extra,
+                     params={size: "60"})
+    row = verdicts.Comparison("x", "", verdicts.Arm("tom", 0), verdicts.Arm("mb_off", 0), follow_up="s0_more")
+    with pytest.raises(ValueError, match="more than one trial per seed"):  # which tom trials? ambiguous
+        verdicts.Results(tmp_path, "paper").paired(verdicts.Results(tmp_path, "paper").followed_up(row))
+    row = replace(row, follow_up_episodes=60)
+    data = verdicts.Results(tmp_path, "paper")
+    moved = data.followed_up(row)
+    assert moved.a.where == moved.b.where == ((size, "60"),)
+    assert data.paired(moved).describe() == "5 x 60"
+    other = replace(row, follow_up_episodes=90)
+    assert data.followed_up(other) == other  # mb_off has no 90-episode trials: the row as declared
 
 
 def test_a_deterministic_arm_is_paired_with_every_seed_of_the_other(tmp_path):

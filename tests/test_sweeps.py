@@ -45,7 +45,8 @@ def members(db: Path, parent: str) -> dict[str, str]:
 # --- composition --------------------------------------------------------------------------------------------
 
 def test_there_is_a_sweep_per_figure_per_ablation_and_per_powered_follow_up():
-    assert SWEEPS == ["ablation_horizon", "ablation_offpolicy", "ablation_starts", "ablation_starts_episodes", "aggressive",
+    assert SWEEPS == ["ablation_horizon", "ablation_horizon_episodes", "ablation_offpolicy", "ablation_starts",
+                      "ablation_starts_episodes", "aggressive",
                       "s0", "s0_episodes",
                       "s0_ppo", "s0_unbounded", "simmods", "transfer", "transfer_episodes"]
 
@@ -83,6 +84,16 @@ def test_transfer_episodes_is_the_transfer_sweep_with_the_test_episodes_the_powe
     follow_up, transfer = (composed(f"+sweep={s}", *same) for s in ("transfer_episodes", "transfer"))
     assert trial_hash(follow_up) == trial_hash(transfer)  # the same trial, whichever sweep runs it
     assert trial_hash(follow_up) != trial_hash(composed("+sweep=transfer", *same[:3]))  # 50 episodes: another trial
+
+
+def test_the_horizon_follow_up_is_the_oracle_trial_of_the_horizon_ablation_on_more_test_episodes():
+    params, _ = swept("ablation_horizon_episodes", "paper")
+    assert (params["learner"], params["planner.horizon"], params["seed"], params["n_test_episodes"]) == \
+        ("oracle", "10,5", "0", "603")
+    same = ["human=aggressive", "learner=oracle", "n_samples=0", "seed=0", "planner.horizon=10"]
+    follow_up, pilot = (composed(f"+sweep={s}", *same, "n_test_episodes=50") for s in ("ablation_horizon_episodes",
+                                                                                       "ablation_horizon"))
+    assert follow_up["human"]["horizon"] == 10 and trial_hash(follow_up) == trial_hash(pilot)  # the same trial
 
 
 def test_transfer_trains_against_the_default_human_and_shares_s0s_trials():
