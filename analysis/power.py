@@ -13,6 +13,10 @@ The verdict also needs the bootstrap interval to agree, so these are approximati
 them against simulated verdicts).
 
     python -m analysis.power --results results --scale paper     # the plan of every comparison of the table
+    python -m analysis.power --max-seeds 5000 --max-episodes 50000   # beyond one machine's reach: a cluster's plan
+
+Each plan is given with its estimated cost in trial-hours (`Cost`): what the new trials would take at the pilot
+trials' median wall time, the test episodes' part of it scaled to the plan's episodes.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+import pandas as pd
 from scipy import stats
 
 from analysis.stats import ALPHA, MARGIN, Components, components
@@ -86,6 +91,57 @@ def episodes_needed(comp: Components, seeds: int, kind: str, margin: float = MAR
 
 
 @dataclass(frozen=True)
+class TrialCost:
+    """One arm's trial, from its pilot: seconds spent outside the test episodes, and per test episode."""
+
+    fixed: float
+    per_episode: float
+    deterministic: bool = False  # one trial stands for every seed (the oracle)
+
+    def seconds(self, episodes: int) -> float:
+        return self.fixed + self.per_episode * episodes
+
+
+def trial_cost(trials: pd.DataFrame, episodes: int, deterministic: bool = False) -> TrialCost:
+    """An arm's trial cost from its pilot trials (wall_time and eval_time): medians, so that the first trials of
+    a machine, which compile kernels, do not set it. A pilot whose models came from the cache paid no training:
+    where a new trial must train, the estimate is low; a one-trial arm (the oracle) whose trial compiled its
+    kernels makes it high."""
+    wall = float(trials["wall_time"].median())
+    test = float(trials["eval_time"].median()) if "eval_time" in trials else wall
+    return TrialCost(max(wall - test, 0.0), test / episodes, deterministic)
+
+
+@dataclass(frozen=True)
+class Cost:
+    """Estimated trial-hours of a plan's new trials: the seeds it adds at the pilot's episodes, or both arms re-run
+    at the pilot's seeds with the episodes it asks for (a deterministic arm once)."""
+
+    more_seeds: float | None
+    more_episodes: float | None
+
+    @classmethod
+    def of(cls, plan: Plan, a: TrialCost, b: TrialCost) -> Cost:
+        arms = (a, b)
+        seeded = [c for c in arms if not c.deterministic]
+        more_seeds = None
+        if plan.seeds_needed is not None:
+            added = max(plan.seeds_needed - plan.seeds, 0)
+            more_seeds = added * sum(c.seconds(plan.episodes) for c in seeded) / 3600
+        more_episodes = None
+        if plan.episodes_needed is not None:
+            e = plan.episodes_needed
+            more_episodes = sum(c.seconds(e) * (1 if c.deterministic else plan.seeds) for c in arms) / 3600
+        return cls(more_seeds, more_episodes)
+
+
+def _hours(h: float | None) -> str:
+    if h is None:
+        return ""
+    return " (no new trials)" if h == 0 else f" (~{h:.2g} trial-h)" if h < 10 else f" (~{h:.0f} trial-h)"
+
+
+@dataclass(frozen=True)
 class Plan:
     """What a comparison needs at `target` power: seeds at the pilot's episodes, episodes at the pilot's seeds."""
 
@@ -94,26 +150,32 @@ class Plan:
     seeds_needed: int | None
     episodes_needed: int | None
     seedless: bool = False  # both arms deterministic (stats.Paired.seedless): more seeds change nothing
+    max_seeds: int = MAX_SEEDS  # the search's bounds ("> max" where they do not suffice)
+    max_episodes: int = MAX_EPISODES
 
-    def describe(self) -> str:
+    def describe(self, cost: Cost | None = None) -> str:
+        """The plan as the verdict table shows it; with `cost`, each alternative's estimated trial-hours."""
+        seeds_h, episodes_h = (cost.more_seeds, cost.more_episodes) if cost else (None, None)
+        at_s = (f"{self.seeds} seeds x {self.episodes_needed} ep" + _hours(episodes_h)) if self.episodes_needed else \
+            f"> {self.max_episodes} ep at {self.seeds} seeds"
         if self.seedless:
-            return (f"{self.episodes_needed} ep" if self.episodes_needed else f"> {MAX_EPISODES} ep") + \
-                " (deterministic arms: seeds add nothing)"
-        at_e = f"{self.seeds_needed} seeds x {self.episodes} ep" if self.seeds_needed else \
-            f"> {MAX_SEEDS} seeds at {self.episodes} ep"
-        at_s = f"{self.seeds} seeds x {self.episodes_needed} ep" if self.episodes_needed else \
-            f"> {MAX_EPISODES} ep at {self.seeds} seeds"
+            return (f"{self.episodes_needed} ep{_hours(episodes_h)}" if self.episodes_needed else
+                    f"> {self.max_episodes} ep") + " (deterministic arms: seeds add nothing)"
+        at_e = (f"{self.seeds_needed} seeds x {self.episodes} ep" + _hours(seeds_h)) if self.seeds_needed else \
+            f"> {self.max_seeds} seeds at {self.episodes} ep"
         return f"{at_e}, or {at_s}"
 
 
 def plan(comp: Components | None, seeds: int, episodes: int, kind: str, margin: float = MARGIN,
-         effect: float | None = None, alpha: float = ALPHA, target: float = POWER, seedless: bool = False) -> Plan | None:
+         effect: float | None = None, alpha: float = ALPHA, target: float = POWER, seedless: bool = False,
+         max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES) -> Plan | None:
     """The design a comparison needs from its pilot's components (None: no pilot with two seeds). A seedless
     pilot (two deterministic arms) needs only episodes: its seeds are not searched."""
     if comp is None:
         return None
-    more_seeds = None if seedless else seeds_needed(comp, episodes, kind, margin, effect, alpha, target)
-    return Plan(episodes, seeds, more_seeds, episodes_needed(comp, seeds, kind, margin, effect, alpha, target), seedless)
+    more_seeds = None if seedless else seeds_needed(comp, episodes, kind, margin, effect, alpha, target, max_seeds)
+    more_episodes = episodes_needed(comp, seeds, kind, margin, effect, alpha, target, max_episodes)
+    return Plan(episodes, seeds, more_seeds, more_episodes, seedless, max_seeds, max_episodes)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -127,6 +189,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--effect", type=float, default=None,
                    help="true difference to power superiority at (default: the margin; margin claims: 0)")
     p.add_argument("--power", type=float, default=POWER, help=f"target power (default {POWER})")
+    p.add_argument("--max-seeds", type=int, default=MAX_SEEDS, help=f"largest design searched (default {MAX_SEEDS})")
+    p.add_argument("--max-episodes", type=int, default=MAX_EPISODES,
+                   help=f"largest number of test episodes searched (default {MAX_EPISODES})")
     args = p.parse_args(argv)
     data = verdicts.Results(args.results, args.scale)
     print(f"# seeds and episodes for {args.power:.0%} power (alpha {ALPHA:g}, margin {args.margin:g}), "
@@ -139,8 +204,11 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{c.finding}\t{c.label}\tno pilot: {e}")
             continue
         pl = plan(components(paired), max(paired.n_seeds), paired.episodes, c.kind, args.margin, args.effect,
-                  target=args.power, seedless=paired.seedless)
-        print(f"{c.finding}\t{c.label}\tpilot {paired.describe()}\t{pl.describe() if pl else 'pilot has one seed'}")
+                  target=args.power, seedless=paired.seedless, max_seeds=args.max_seeds,
+                  max_episodes=args.max_episodes)
+        cost = pl and Cost.of(pl, *(trial_cost(data.trials(arm), paired.episodes, arm.deterministic)
+                                    for arm in (c.a, c.b)))
+        print(f"{c.finding}\t{c.label}\tpilot {paired.describe()}\t{pl.describe(cost) if pl else 'pilot has one seed'}")
     return 0
 
 

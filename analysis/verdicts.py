@@ -254,12 +254,17 @@ class Results:
             raise LookupError(f"no trials of {arm.label()}")
         return replace(arm, n_samples=n)
 
+    def trials(self, arm: Arm) -> pd.DataFrame:
+        """The arm's trial rows (at the n_samples it resolves to); LookupError if it has none."""
+        arm = self.resolve(arm)
+        sel = self._matching(arm)
+        return sel[sel["n_samples"] == arm.n_samples]
+
     def arm(self, arm: Arm, measure: str = "reward") -> pd.DataFrame:
         """The arm's per-episode `measure` as seeds x episodes; LookupError if it has no trials."""
         arm = self.resolve(arm)
         _, episodes = self.sweep(arm.sweep)
-        sel = self._matching(arm)
-        sel = sel[sel["n_samples"] == arm.n_samples]
+        sel = self.trials(arm)
         if sel["seed"].duplicated().any():
             params = [c for c in sel.columns if c.startswith(export.PARAM) and sel[c].nunique(dropna=False) > 1]
             raise ValueError(f"{arm.label()}: more than one trial per seed; they differ in {', '.join(params) or '?'} "
@@ -296,9 +301,7 @@ class Results:
 
     def _seeds(self, arm: Arm) -> set[int]:
         """The seeds of an arm's trials (at the n_samples it resolves to); LookupError if it has none."""
-        arm = self.resolve(arm)
-        sel = self._matching(arm)
-        return set(sel.loc[sel["n_samples"] == arm.n_samples, "seed"].astype(int))
+        return set(self.trials(arm)["seed"].astype(int))
 
     def paired(self, c: Comparison) -> Paired:
         """The two arms paired on the test episodes. A deterministic arm's one trial is repeated for each seed of

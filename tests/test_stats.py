@@ -181,6 +181,25 @@ def test_power_of_a_seed_only_design_matches_the_one_sample_t_test_table():
     assert power.seeds_needed(Components(0.0, 100.0, 0.0), 4, "superiority", margin=2.0) is None  # episodes bind
 
 
+def test_a_plan_beyond_the_search_bounds_is_found_with_larger_ones_and_costed_in_trial_hours():
+    comp = Components(seed=400.0, episode=0.0, residual=0.0)  # sd 20 per seed: d = 0.1 at effect 2
+    assert power.plan(comp, 5, 50, "superiority").describe() == "> 200 seeds at 50 ep, or > 2000 ep at 5 seeds"
+    pl = power.plan(comp, 5, 50, "superiority", max_seeds=5000)
+    assert pl.seeds_needed == power.seeds_needed(comp, 50, "superiority", max_seeds=5000) > 200
+    # tom: 100 s a trial, 80 of them on the 50 test episodes; mb_i: 300 s, 50 on them
+    tom = power.trial_cost(pd.DataFrame({"wall_time": [100.0, 100.0, 900.0], "eval_time": [80.0, 80.0, 880.0]}), 50)
+    mb_i = power.trial_cost(pd.DataFrame({"wall_time": [300.0], "eval_time": [50.0]}), 50)
+    assert (tom.fixed, tom.per_episode, mb_i.seconds(100)) == (20.0, 1.6, 350.0)  # medians: the 900 s compile ignored
+    cost = power.Cost.of(power.Plan(50, 5, 41, 150), tom, mb_i)
+    assert cost.more_seeds == pytest.approx(36 * 400 / 3600)  # 36 new seeds of both arms at 50 episodes
+    assert cost.more_episodes == pytest.approx(5 * (20 + 1.6 * 150 + 250 + 150) / 3600)  # both re-run at 150
+    assert power.Plan(50, 5, 41, 150).describe(cost) == "41 seeds x 50 ep (~4 trial-h), or 5 seeds x 150 ep (~0.92 trial-h)"
+    oracle = power.TrialCost(0.0, 2.0, deterministic=True)
+    assert power.Cost.of(power.Plan(50, 5, 6, 100), tom, oracle).more_episodes == pytest.approx((5 * 180 + 200) / 3600)
+    assert power.Plan(50, 5, 3, None).describe(power.Cost.of(power.Plan(50, 5, 3, None), tom, mb_i)) == \
+        "3 seeds x 50 ep (no new trials), or > 2000 ep at 5 seeds"
+
+
 @pytest.mark.parametrize("kind, effect", [("superiority", 1.0), ("equivalence", 0.0)])
 def test_the_planned_design_reaches_the_target_power_in_simulated_verdicts(kind, effect):
     comp = Components(seed=1.0, episode=1.0, residual=4.0)
