@@ -16,7 +16,8 @@ them against simulated verdicts).
     python -m analysis.power --max-seeds 5000 --max-episodes 50000   # beyond one machine's reach: a cluster's plan
 
 Each plan is given with its estimated cost in trial-hours (`Cost`): what the new trials would take at the pilot
-trials' median wall time, the test episodes' part of it scaled to the plan's episodes.
+trials' median wall time, the test episodes' part of it scaled to the plan's episodes. Where neither more seeds
+alone nor more episodes alone reach the power, `cheapest` searches designs with more of both.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 from scipy import stats
 
@@ -107,36 +109,71 @@ def trial_cost(trials: pd.DataFrame, episodes: int, deterministic: bool = False)
     a machine, which compile kernels, do not set it. A pilot whose models came from the cache paid no training:
     where a new trial must train, the estimate is low; a one-trial arm (the oracle) whose trial compiled its
     kernels makes it high."""
-    wall = float(trials["wall_time"].median())
+    wall = float(trials["wall_time"].median()) if "wall_time" in trials else float("nan")  # unknown: no hours shown
     test = float(trials["eval_time"].median()) if "eval_time" in trials else wall
     return TrialCost(max(wall - test, 0.0), test / episodes, deterministic)
 
 
+def design_hours(a: TrialCost, b: TrialCost, seeds: int, episodes: int, pilot_seeds: int, pilot_episodes: int) -> float:
+    """Estimated trial-hours of the new trials a design needs: at the pilot's episodes, the seeds it adds; at more
+    episodes, every trial of both arms run again (a follow-up sweep; a deterministic arm once)."""
+    if episodes == pilot_episodes:
+        added = max(seeds - pilot_seeds, 0)
+        return added * sum(c.seconds(episodes) for c in (a, b) if not c.deterministic) / 3600
+    return sum(c.seconds(episodes) * (1 if c.deterministic else seeds) for c in (a, b)) / 3600
+
+
 @dataclass(frozen=True)
 class Cost:
-    """Estimated trial-hours of a plan's new trials: the seeds it adds at the pilot's episodes, or both arms re-run
-    at the pilot's seeds with the episodes it asks for (a deterministic arm once)."""
+    """Estimated trial-hours of a plan's two alternatives (`design_hours`): more seeds, or more episodes."""
 
     more_seeds: float | None
     more_episodes: float | None
 
     @classmethod
     def of(cls, plan: Plan, a: TrialCost, b: TrialCost) -> Cost:
-        arms = (a, b)
-        seeded = [c for c in arms if not c.deterministic]
-        more_seeds = None
-        if plan.seeds_needed is not None:
-            added = max(plan.seeds_needed - plan.seeds, 0)
-            more_seeds = added * sum(c.seconds(plan.episodes) for c in seeded) / 3600
-        more_episodes = None
-        if plan.episodes_needed is not None:
-            e = plan.episodes_needed
-            more_episodes = sum(c.seconds(e) * (1 if c.deterministic else plan.seeds) for c in arms) / 3600
+        s0, e0 = plan.seeds, plan.episodes
+        more_seeds = None if plan.seeds_needed is None else design_hours(a, b, plan.seeds_needed, e0, s0, e0)
+        more_episodes = None if plan.episodes_needed is None else design_hours(a, b, s0, plan.episodes_needed, s0, e0)
         return cls(more_seeds, more_episodes)
 
 
+@dataclass(frozen=True)
+class Design:
+    """A design of both more seeds and more episodes, and its estimated trial-hours."""
+
+    seeds: int
+    episodes: int
+    hours: float
+
+    def describe(self) -> str:
+        return f"{self.seeds} seeds x {self.episodes} ep{_hours(self.hours)}"
+
+
+def cheapest(comp: Components, seeds: int, episodes: int, kind: str, a: TrialCost, b: TrialCost,
+             margin: float = MARGIN, effect: float | None = None, alpha: float = ALPHA, target: float = POWER,
+             max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES, grid: int = 40) -> Design | None:
+    """The least costly design of at least the pilot's seeds and episodes that reaches `target` power (None: none
+    within the bounds). More seeds do not shrink the test episodes' share of the variance, nor more episodes the
+    seeds' share, so a comparison with both may need both. Seeds are searched on a geometric grid (the fewest
+    episodes for each), so the answer is the grid's best."""
+    counts = sorted({seeds, max_seeds, *(int(round(x)) for x in np.geomspace(seeds, max_seeds, grid))})
+    best = None
+    for s in counts:
+        e = episodes_needed(comp, s, kind, margin, effect, alpha, target, max_episodes)
+        if e is None:
+            continue
+        e = max(e, episodes)  # the pilot's test episodes are run already
+        h = design_hours(a, b, s, e, seeds, episodes)
+        if best is None or h < best.hours:
+            best = Design(s, e, h)
+        if e == episodes:  # more seeds than this only cost more
+            break
+    return best
+
+
 def _hours(h: float | None) -> str:
-    if h is None:
+    if h is None or np.isnan(h):
         return ""
     return " (no new trials)" if h == 0 else f" (~{h:.2g} trial-h)" if h < 10 else f" (~{h:.0f} trial-h)"
 
@@ -178,6 +215,21 @@ def plan(comp: Components | None, seeds: int, episodes: int, kind: str, margin: 
     return Plan(episodes, seeds, more_seeds, more_episodes, seedless, max_seeds, max_episodes)
 
 
+def advise(comp: Components | None, seeds: int, episodes: int, kind: str, a: TrialCost, b: TrialCost,
+           margin: float = MARGIN, effect: float | None = None, alpha: float = ALPHA, target: float = POWER,
+           seedless: bool = False, max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES) -> str | None:
+    """A comparison's plan as one line (None: no pilot with two seeds): more seeds, or more episodes, each with
+    its estimated trial-hours, and where neither alone suffices the cheapest design with more of both."""
+    pl = plan(comp, seeds, episodes, kind, margin, effect, alpha, target, seedless, max_seeds, max_episodes)
+    if pl is None:
+        return None
+    text = pl.describe(Cost.of(pl, a, b))
+    if seedless or pl.seeds_needed or pl.episodes_needed:
+        return text
+    both = cheapest(comp, seeds, episodes, kind, a, b, margin, effect, alpha, target, max_seeds, max_episodes)
+    return f"{text}; both: {both.describe() if both else 'beyond these bounds'}"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Print the seeds and episodes every comparison of the verdict table needs, from an export as the pilot."""
     from analysis import verdicts
@@ -203,12 +255,11 @@ def main(argv: list[str] | None = None) -> int:
         except (LookupError, ValueError) as e:
             print(f"{c.finding}\t{c.label}\tno pilot: {e}")
             continue
-        pl = plan(components(paired), max(paired.n_seeds), paired.episodes, c.kind, args.margin, args.effect,
-                  target=args.power, seedless=paired.seedless, max_seeds=args.max_seeds,
-                  max_episodes=args.max_episodes)
-        cost = pl and Cost.of(pl, *(trial_cost(data.trials(arm), paired.episodes, arm.deterministic)
-                                    for arm in (c.a, c.b)))
-        print(f"{c.finding}\t{c.label}\tpilot {paired.describe()}\t{pl.describe(cost) if pl else 'pilot has one seed'}")
+        a, b = (trial_cost(data.trials(arm), paired.episodes, arm.deterministic) for arm in (c.a, c.b))
+        text = advise(components(paired), max(paired.n_seeds), paired.episodes, c.kind, a, b, args.margin,
+                      args.effect, target=args.power, seedless=paired.seedless, max_seeds=args.max_seeds,
+                      max_episodes=args.max_episodes)
+        print(f"{c.finding}\t{c.label}\tpilot {paired.describe()}\t{text or 'pilot has one seed'}")
     return 0
 
 

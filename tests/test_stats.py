@@ -200,6 +200,21 @@ def test_a_plan_beyond_the_search_bounds_is_found_with_larger_ones_and_costed_in
         "3 seeds x 50 ep (no new trials), or > 2000 ep at 5 seeds"
 
 
+def test_where_neither_more_seeds_nor_more_episodes_alone_suffice_the_cheapest_design_has_more_of_both():
+    comp = Components(seed=16.0, episode=400.0, residual=100.0)  # 50 episodes leave sd 2.8; 5 seeds leave sd 1.8
+    pl = power.plan(comp, 5, 50, "superiority", max_seeds=10**6, max_episodes=10**7)
+    assert pl.seeds_needed is None and pl.episodes_needed is None  # each alone is bounded away from 80%
+    tom = power.TrialCost(fixed=20.0, per_episode=1.0)
+    both = power.cheapest(comp, 5, 50, "superiority", tom, tom)
+    assert both.seeds > 5 and both.episodes > 50 and power.power(comp, both.seeds, both.episodes, "superiority") >= 0.8
+    assert both.hours == pytest.approx(power.design_hours(tom, tom, both.seeds, both.episodes, 5, 50))
+    for s in (both.seeds // 2, both.seeds * 2):  # its neighbours on either side cost more at their fewest episodes
+        e = power.episodes_needed(comp, s, "superiority")
+        assert e is None or power.design_hours(tom, tom, s, e, 5, 50) > both.hours
+    line = power.advise(comp, 5, 50, "superiority", tom, tom)
+    assert line.endswith(f"; both: {both.describe()}") and line.startswith("> 200 seeds at 50 ep, or > 2000 ep")
+
+
 @pytest.mark.parametrize("kind, effect", [("superiority", 1.0), ("equivalence", 0.0)])
 def test_the_planned_design_reaches_the_target_power_in_simulated_verdicts(kind, effect):
     comp = Components(seed=1.0, episode=1.0, residual=4.0)
