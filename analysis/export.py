@@ -147,6 +147,25 @@ def _trials_table(runs: SweepRuns) -> tuple[pd.DataFrame, pd.DataFrame]:
     return trials, episodes[["trial_hash", *[c for c in episodes.columns if c != "trial_hash"]]]
 
 
+def _borrowed(results: Path, borrowed: Mapping[str, str]) -> tuple[pd.DataFrame, pd.DataFrame] | None:
+    """(trials, episodes) of the trials a sweep skipped as finished in a committed export, copied from it.
+    The export is found under `results` by its last three path parts (<scale>/<sweep>/trials.csv), so an export
+    recorded with another machine's absolute path is still found; a trial no longer there is left out."""
+    by_source: dict[Path, set[str]] = {}
+    for trial_hash, where in borrowed.items():
+        path = Path(where.rsplit(":", 1)[0])
+        by_source.setdefault(Path(results, *path.parts[-3:-1]), set()).add(trial_hash)
+    parts = []
+    for source, hashes in sorted(by_source.items()):
+        if not (source / TRIALS).is_file():
+            continue
+        _, trials, episodes = _read(source)
+        parts.append((trials[trials["trial_hash"].isin(hashes)], episodes[episodes["trial_hash"].isin(hashes)]))
+    if not parts:
+        return None
+    return (pd.concat([t for t, _ in parts], ignore_index=True), pd.concat([e for _, e in parts], ignore_index=True))
+
+
 def _merge(old: tuple[pd.DataFrame, pd.DataFrame] | None, new: tuple[pd.DataFrame, pd.DataFrame]):
     """The new trials plus the old ones whose hash the new do not have."""
     if old is None:
@@ -194,7 +213,9 @@ def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool =
         old = old_trials, old_episodes
         commands = old_meta.get("commands", [old_meta["overrides"]] if old_meta.get("overrides") else [])
         recorded = {r["run_id"]: r for r in old_meta.get("runs", [])}
-    trials, episodes = _merge(old, _trials_table(runs))
+    # what the store holds, then what this sweep reused from committed exports, then its own earlier export
+    trials, episodes = _merge(_borrowed(results, runs.borrowed), _trials_table(runs))
+    trials, episodes = _merge(old, (trials, episodes))
     added = len(trials) - (0 if old is None else len(old[0]))
     trials = trials.sort_values(SORT, na_position="first", kind="stable").reset_index(drop=True)
     order = {h: i for i, h in enumerate(trials["trial_hash"])}

@@ -85,6 +85,9 @@ class SweepRuns:
     source: str = "store"  # or the export directory the sweep was read from
     commands: list[list[str]] = field(default_factory=list)  # overrides of each parent run read, oldest first
     parents: list[dict] = field(default_factory=list)  # parent_record of each parent run read, oldest first
+    # trial hash -> "<export's trials.csv>:<run id>" of each trial the sweep skipped as finished in a committed
+    # export (another sweep's, or its own from another machine): not in this store, copied from there on export
+    borrowed: dict[str, str] = field(default_factory=dict)
 
     @property
     def complete(self) -> bool:
@@ -142,8 +145,10 @@ def load_parents(uri: str, name: str, scale: str, parents: list[RunInfo]) -> Swe
     if not parents:
         return SweepRuns(name, scale)
     members: dict[str, str] = {}
+    borrowed: dict[str, str] = {}
     for p in parents:
         members.update(tracking.sweep_members(p))
+        borrowed.update(tracking.sweep_exported(p))
     split = [p.params.get("sweep.overrides", "").split() for p in parents]
     commands = [c for i, c in enumerate(split) if c not in split[:i]]  # each distinct command once, oldest first
     raw = tracking.runs_frame(uri, sorted(set(members.values())))
@@ -156,4 +161,5 @@ def load_parents(uri: str, name: str, scale: str, parents: list[RunInfo]) -> Swe
     last = parents[-1]
     return SweepRuns(name, scale, last.run_id, last.status, split[-1], with_episode_rewards(finished, episodes),
                      len(frame) - len(finished), episodes, params, commands=commands,
-                     parents=[parent_record(p, raw) for p in parents])
+                     parents=[parent_record(p, raw) for p in parents],
+                     borrowed={h: w for h, w in borrowed.items() if h not in members})

@@ -79,6 +79,9 @@ class Comparison:
     # The follow-up's test episodes, where its sweep runs an arm at more than one size (transfer_episodes runs tom
     # on the default human for two rows): both arms are then taken at this n_test_episodes.
     follow_up_episodes: int | None = None
+    # The seeds a follow-up with more seeds plans (its sweep file's design): until both arms hold that many, the
+    # row stays as declared, so a follow-up still running is not looked at early.
+    follow_up_seeds: int | None = None
 
     @property
     def label(self) -> str:
@@ -126,9 +129,10 @@ def _comparisons() -> list[Comparison]:
     for h in SIMMODS:
         c.append(Comparison("6", "ToM performs better initially across the board",
                             Arm("tom", 0, h, "simmods"), Arm("mb_i", 0, h, "simmods")))
-    for h in SIMMODS:
+    for h in SIMMODS:  # nonisotropic's is followed up with the 98 seeds the power helper asked for
+        more = {"follow_up": "simmods_seeds", "follow_up_seeds": 98} if h == "nonisotropic" else {}
         c.append(Comparison("6", "the black box does not surpass ToM", Arm("tom", M, h, "simmods"),
-                            Arm("mb_i", M, h, "simmods"), "noninferiority"))
+                            Arm("mb_i", M, h, "simmods"), "noninferiority", **more))
     c += [
         Comparison("6", "against the aggressive human ToM does better", Arm("tom", M, "aggressive", "aggressive"),
                    Arm("mb_i", M, "aggressive", "aggressive")),
@@ -279,7 +283,8 @@ class Results:
 
     def followed_up(self, c: Comparison) -> Comparison:
         """The comparison on its follow-up sweep where that sweep holds both arms at every seed the declared row
-        pairs (the seeds its two arms share; a follow-up still running is not looked at early), else as declared."""
+        pairs (the seeds its two arms share) and at as many seeds as it plans (a follow-up still running is not
+        looked at early), else as declared."""
         if c.follow_up is None:
             return c
         size = () if c.follow_up_episodes is None else (("params.n_test_episodes", str(c.follow_up_episodes)),)
@@ -287,7 +292,8 @@ class Results:
                         b=replace(c.b, sweep=c.follow_up, where=c.b.where + size))
         try:
             pilot = self._seeds(c.a) & self._seeds(c.b)
-            if not pilot <= self._seeds(moved.a) & self._seeds(moved.b):
+            held = self._seeds(moved.a) & self._seeds(moved.b)
+            if not pilot <= held or len(held) < (c.follow_up_seeds or 0):
                 return c
         except LookupError:
             return c

@@ -147,6 +147,33 @@ def test_a_sweep_continues_on_a_new_machine_from_the_export(store, tmp_path):
 
 
 @pytest.mark.e2e
+def test_trials_a_sweep_reused_from_another_sweeps_export_are_in_its_own_export(store, tmp_path):
+    """A follow-up sweep whose first seeds are another sweep's committed trials (same trial hash, resumed from
+    the export on a machine whose store lacks them): its export copies them, episodes and all."""
+    from hri_bench import tracking
+
+    results = tmp_path / "results"
+    export.main(["--tracking-uri", store, "--out", str(results)])
+    s0 = results / "smoke" / "s0" / "trials.csv"
+    reused = pd.read_csv(s0, dtype={"trial_hash": str})
+    uri = f"sqlite:///{tmp_path / 'new.db'}"
+    parent = tracking.start_parent(uri, "hri_bench", "sweep s0_more | smoke", {"sweep.overrides": "+sweep=s0_more"},
+                                   {"sweep": "s0_more", "scale": "smoke"})
+    for h, run in zip(reused["trial_hash"], reused["run_id"], strict=True):  # what the launcher records on a skip
+        tracking.note_exported(uri, parent, h, f"/another/machine/results/smoke/s0/trials.csv:{run}")
+    _log_trial(uri, parent, "tom", 2, [-30.0, -31.0, -29.0])
+    tracking.end_parent(uri, parent)
+    assert export.main(["--tracking-uri", uri, "--out", str(results)]) == 0
+    more = export.load_export(results, "s0_more", "smoke")
+    assert sorted(more.frame["seed"]) == [0, 1, 2] and set(reused["trial_hash"]) <= set(more.frame["trial_hash"])
+    old = export.load_export(results, "s0", "smoke")
+    cv = more.frame[more.frame["learner"] == "constant_velocity"]
+    assert sorted_frame(cv[old.frame.columns])["episode_rewards"].tolist() == \
+        sorted_frame(old.frame)["episode_rewards"].tolist()
+    assert json.loads((results / "smoke" / "s0_more" / "sweep.json").read_text())["runs"][0]["trials_run"] == 1
+
+
+@pytest.mark.e2e
 def test_an_export_holds_every_parent_run_of_a_sweep_not_only_the_latest(store, tmp_path):
     """A sweep run as two commands (two parent runs in one store, e.g. a subset, then more learners): one export
     holds the trials of both, the latest parent's run id and both commands."""
@@ -317,6 +344,17 @@ def test_a_row_with_a_follow_up_sweep_is_decided_from_it_once_it_holds_both_arms
     [result] = verdicts.evaluate(data, [row], n_resamples=500)
     assert result.comparison.label == "tom n=0 [s0_more] ≈ mb_off n=0 [s0_more]"
     assert data.paired(moved).describe() == "5 x 60"
+
+
+def test_a_follow_up_with_more_seeds_decides_the_row_only_once_it_holds_every_planned_seed(tmp_path):
+    synthetic_export(tmp_path, {("tom", 0): -26.0, ("mb_off", 0): -26.5}, episodes=20)
+    row = verdicts.Comparison("x", "", verdicts.Arm("tom", 0), verdicts.Arm("mb_off", 0), follow_up="s0_seeds",
+                              follow_up_seeds=12)
+    synthetic_export(tmp_path, {("tom", 0): -26.0, ("mb_off", 0): -26.5}, seeds=9, episodes=20, sweep="s0_seeds")
+    assert verdicts.Results(tmp_path, "paper").followed_up(row) == row  # 9 of 12 seeds: still running, not looked at
+    synthetic_export(tmp_path, {("tom", 0): -26.0, ("mb_off", 0): -26.5}, seeds=12, episodes=20, sweep="s0_seeds")
+    data = verdicts.Results(tmp_path, "paper")
+    assert data.paired(data.followed_up(row)).describe() == "12 x 20"
 
 
 def test_a_follow_up_that_runs_an_arm_at_two_sizes_is_read_at_the_rows_own_number_of_test_episodes(tmp_path):

@@ -48,7 +48,7 @@ def test_there_is_a_sweep_per_figure_per_ablation_and_per_powered_follow_up():
     assert SWEEPS == ["ablation_horizon", "ablation_horizon_episodes", "ablation_offpolicy", "ablation_starts",
                       "ablation_starts_episodes", "aggressive",
                       "s0", "s0_episodes",
-                      "s0_ppo", "s0_unbounded", "simmods", "transfer", "transfer_episodes"]
+                      "s0_ppo", "s0_unbounded", "simmods", "simmods_seeds", "transfer", "transfer_episodes"]
 
 
 @pytest.mark.parametrize("scale", ["smoke", "paper"])
@@ -94,6 +94,15 @@ def test_the_horizon_follow_up_is_the_oracle_trial_of_the_horizon_ablation_on_mo
     follow_up, pilot = (composed(f"+sweep={s}", *same, "n_test_episodes=50") for s in ("ablation_horizon_episodes",
                                                                                        "ablation_horizon"))
     assert follow_up["human"]["horizon"] == 10 and trial_hash(follow_up) == trial_hash(pilot)  # the same trial
+
+
+def test_the_simmods_seeds_follow_up_runs_nonisotropics_row_at_98_seeds_and_reuses_simmods_first_five():
+    params, _ = swept("simmods_seeds", "paper")
+    assert (params["human"], params["learner"], params["n_samples"], params["seed"]) == \
+        ("nonisotropic", "mb_i,tom", "2000", "range(98)")
+    assert list(params).index("seed") < list(params).index("learner")  # a seed's two arms run next to each other
+    same = ["human=nonisotropic", "learner=tom", "n_samples=2000", "seed=4", "scale=paper"]
+    assert trial_hash(composed("+sweep=simmods_seeds", *same)) == trial_hash(composed("+sweep=simmods", *same))
 
 
 def test_transfer_trains_against_the_default_human_and_shares_s0s_trials():
