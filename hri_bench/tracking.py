@@ -76,7 +76,10 @@ def _creation_lock(uri: str) -> Iterator[None]:
         return
     fd = os.open(Path(uri[len("sqlite:///"):]).parent, os.O_RDONLY)
     try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        except OSError:  # a file system without flock (some network mounts): go on unlocked, as before
+            pass
         yield
     finally:
         os.close(fd)  # releases the lock
