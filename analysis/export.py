@@ -147,23 +147,28 @@ def _trials_table(runs: SweepRuns) -> tuple[pd.DataFrame, pd.DataFrame]:
     return trials, episodes[["trial_hash", *[c for c in episodes.columns if c != "trial_hash"]]]
 
 
-def _borrowed(results: Path, borrowed: Mapping[str, str]) -> tuple[pd.DataFrame, pd.DataFrame] | None:
-    """(trials, episodes) of the trials a sweep skipped as finished in a committed export, copied from it.
-    The export is found under `results` by its last three path parts (<scale>/<sweep>/trials.csv), so an export
-    recorded with another machine's absolute path is still found; a trial no longer there is left out."""
+def _borrowed(results: Path, borrowed: Mapping[str, str]) -> tuple[tuple[pd.DataFrame, pd.DataFrame] | None, int]:
+    """((trials, episodes) of the trials a sweep skipped as finished in a committed export, copied from it; how
+    many were not found). The export is looked for under `results` by the recorded path's <scale>/<sweep> (so
+    one recorded with another machine's absolute path is found), else at the recorded path itself (a
+    `resume_export` other than `results`)."""
     by_source: dict[Path, set[str]] = {}
     for trial_hash, where in borrowed.items():
-        path = Path(where.rsplit(":", 1)[0])
-        by_source.setdefault(Path(results, *path.parts[-3:-1]), set()).add(trial_hash)
-    parts = []
+        path = Path(where.rsplit(":", 1)[0]).parent
+        here = Path(results, *path.parts[-2:])
+        by_source.setdefault(here if (here / TRIALS).is_file() else path, set()).add(trial_hash)
+    parts, found = [], 0
     for source, hashes in sorted(by_source.items()):
         if not (source / TRIALS).is_file():
             continue
         _, trials, episodes = _read(source)
-        parts.append((trials[trials["trial_hash"].isin(hashes)], episodes[episodes["trial_hash"].isin(hashes)]))
+        trials = trials[trials["trial_hash"].isin(hashes)]
+        found += len(trials)
+        parts.append((trials, episodes[episodes["trial_hash"].isin(hashes)]))
     if not parts:
-        return None
-    return (pd.concat([t for t, _ in parts], ignore_index=True), pd.concat([e for _, e in parts], ignore_index=True))
+        return None, len(borrowed)
+    return ((pd.concat([t for t, _ in parts], ignore_index=True),
+             pd.concat([e for _, e in parts], ignore_index=True)), len(borrowed) - found)
 
 
 def _merge(old: tuple[pd.DataFrame, pd.DataFrame] | None, new: tuple[pd.DataFrame, pd.DataFrame]):
@@ -204,8 +209,9 @@ def _panels(runs: SweepRuns, trials: pd.DataFrame, uri: str | None, where: Path)
         where.rmdir()
 
 
-def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool = False) -> tuple[Path, int]:
-    """Export one sweep read from the store (merged with its earlier export); (its directory, trials added)."""
+def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool = False) -> tuple[Path, int, int]:
+    """Export one sweep read from the store (merged with its earlier export, and with the trials it reused from
+    other exports); (its directory, trials added, reused trials not found in any export)."""
     d = sweep_dir(results, runs.scale, runs.name)
     old, commands, recorded = None, [], {}
     if exported(results, runs.scale, runs.name) and not replace:
@@ -214,7 +220,8 @@ def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool =
         commands = old_meta.get("commands", [old_meta["overrides"]] if old_meta.get("overrides") else [])
         recorded = {r["run_id"]: r for r in old_meta.get("runs", [])}
     # what the store holds, then what this sweep reused from committed exports, then its own earlier export
-    trials, episodes = _merge(_borrowed(results, runs.borrowed), _trials_table(runs))
+    reused, lost = _borrowed(results, runs.borrowed)
+    trials, episodes = _merge(reused, _trials_table(runs))
     trials, episodes = _merge(old, (trials, episodes))
     added = len(trials) - (0 if old is None else len(old[0]))
     trials = trials.sort_values(SORT, na_position="first", kind="stable").reset_index(drop=True)
@@ -243,7 +250,7 @@ def write_sweep(runs: SweepRuns, results: Path, uri: str | None, replace: bool =
             "params": {c[len(PARAM):]: trials[c].iloc[0] for c in constant}}
     (d / SWEEP).write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
     _panels(runs, trials, uri, d / TRAJECTORIES)
-    return d, added
+    return d, added, lost
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -268,9 +275,13 @@ def main(argv: list[str] | None = None) -> int:
         # Every parent run, oldest first (a sweep run as several commands, or resumed): a trial a later parent
         # ran again replaces the earlier one, as on re-export; the latest parent's status is the sweep's.
         runs = load_parents(uri, name, scale, parents)
-        d, added = write_sweep(runs, args.out, uri, args.replace)
+        d, added, lost = write_sweep(runs, args.out, uri, args.replace)
         finished = set(runs.frame["trial_hash"])
         note = "" if runs.complete else f"; incomplete in the store ({runs.unfinished} unfinished trial(s))"
+        if runs.borrowed:
+            note += f"; {len(runs.borrowed) - lost} reused from other exports"
+        if lost:
+            note += f", {lost} of them not found in {args.out} or where they were recorded (left out)"
         print(f"analysis.export: {name} ({scale}): {len(finished)} finished trial(s) in the store "
               f"({len(parents)} parent run(s)), {added} new to the export -> {d}{note}")
     return 0

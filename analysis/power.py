@@ -105,19 +105,25 @@ class TrialCost:
 
 
 def trial_cost(trials: pd.DataFrame, episodes: int, deterministic: bool = False) -> TrialCost:
-    """An arm's trial cost from its pilot trials (wall_time and eval_time): medians, so that the first trials of
+    """An arm's trial cost from its pilot trials: the median eval_time (the test episodes) and the median wall_time
+    less that (the rest); medians, so that the first trials of
     a machine, which compile kernels, do not set it. A pilot whose models came from the cache paid no training:
     where a new trial must train, the estimate is low; a one-trial arm (the oracle) whose trial compiled its
     kernels makes it high."""
     wall = float(trials["wall_time"].median()) if "wall_time" in trials else float("nan")  # unknown: no hours shown
-    test = float(trials["eval_time"].median()) if "eval_time" in trials else wall
+    test = float(trials["eval_time"].median()) if "eval_time" in trials else float("nan")
+    if np.isnan(test):  # no split recorded: all of it scales with the episodes
+        test = wall
     return TrialCost(max(wall - test, 0.0), test / episodes, deterministic)
 
 
 def design_hours(a: TrialCost, b: TrialCost, seeds: int, episodes: int, pilot_seeds: int, pilot_episodes: int) -> float:
     """Estimated trial-hours of the new trials a design needs: at the pilot's episodes, the seeds it adds; at more
-    episodes, every trial of both arms run again (a follow-up sweep; a deterministic arm once)."""
-    if episodes == pilot_episodes:
+    episodes, every trial of both arms run again (a follow-up sweep; a deterministic arm once). A design no larger
+    than the pilot in either needs none."""
+    if seeds <= pilot_seeds and episodes <= pilot_episodes:
+        return 0.0
+    if episodes <= pilot_episodes:
         added = max(seeds - pilot_seeds, 0)
         return added * sum(c.seconds(episodes) for c in (a, b) if not c.deterministic) / 3600
     return sum(c.seconds(episodes) * (1 if c.deterministic else seeds) for c in (a, b)) / 3600
@@ -156,17 +162,20 @@ def cheapest(comp: Components, seeds: int, episodes: int, kind: str, a: TrialCos
     """The least costly design of at least the pilot's seeds and episodes that reaches `target` power (None: none
     within the bounds). More seeds do not shrink the test episodes' share of the variance, nor more episodes the
     seeds' share, so a comparison with both may need both. Seeds are searched on a geometric grid (the fewest
-    episodes for each), so the answer is the grid's best."""
-    counts = sorted({seeds, max_seeds, *(int(round(x)) for x in np.geomspace(seeds, max_seeds, grid))})
-    best = None
+    episodes for each), so the answer is the grid's best; where the trials' cost is unknown (NaN), the design of
+    fewest seed x episode evaluations."""
+    top = max(max_seeds, seeds)
+    counts = sorted({seeds, top, *(int(round(x)) for x in np.geomspace(seeds, top, grid))})
+    best, best_key = None, float("inf")
     for s in counts:
         e = episodes_needed(comp, s, kind, margin, effect, alpha, target, max_episodes)
         if e is None:
             continue
         e = max(e, episodes)  # the pilot's test episodes are run already
         h = design_hours(a, b, s, e, seeds, episodes)
-        if best is None or h < best.hours:
-            best = Design(s, e, h)
+        key = h if not np.isnan(h) else float(s * e)
+        if key < best_key:
+            best, best_key = Design(s, e, h), key
         if e == episodes:  # more seeds than this only cost more
             break
     return best
@@ -241,7 +250,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--effect", type=float, default=None,
                    help="true difference to power superiority at (default: the margin; margin claims: 0)")
     p.add_argument("--power", type=float, default=POWER, help=f"target power (default {POWER})")
-    p.add_argument("--max-seeds", type=int, default=MAX_SEEDS, help=f"largest design searched (default {MAX_SEEDS})")
+    p.add_argument("--max-seeds", type=int, default=MAX_SEEDS,
+                   help=f"largest number of seeds searched (default {MAX_SEEDS})")
     p.add_argument("--max-episodes", type=int, default=MAX_EPISODES,
                    help=f"largest number of test episodes searched (default {MAX_EPISODES})")
     args = p.parse_args(argv)

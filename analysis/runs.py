@@ -146,9 +146,14 @@ def load_parents(uri: str, name: str, scale: str, parents: list[RunInfo]) -> Swe
         return SweepRuns(name, scale)
     members: dict[str, str] = {}
     borrowed: dict[str, str] = {}
-    for p in parents:
-        members.update(tracking.sweep_members(p))
-        borrowed.update(tracking.sweep_exported(p))
+    for p in parents:  # a later parent's record of a trial (run here, or skipped as exported) replaces an earlier
+        ran, skipped = tracking.sweep_members(p), tracking.sweep_exported(p)
+        for h in ran:
+            borrowed.pop(h, None)
+        for h in skipped:
+            members.pop(h, None)
+        members.update(ran)
+        borrowed.update(skipped)
     split = [p.params.get("sweep.overrides", "").split() for p in parents]
     commands = [c for i, c in enumerate(split) if c not in split[:i]]  # each distinct command once, oldest first
     raw = tracking.runs_frame(uri, sorted(set(members.values())))
@@ -162,4 +167,4 @@ def load_parents(uri: str, name: str, scale: str, parents: list[RunInfo]) -> Swe
     return SweepRuns(name, scale, last.run_id, last.status, split[-1], with_episode_rewards(finished, episodes),
                      len(frame) - len(finished), episodes, params, commands=commands,
                      parents=[parent_record(p, raw) for p in parents],
-                     borrowed={h: w for h, w in borrowed.items() if h not in members})
+                     borrowed=borrowed)

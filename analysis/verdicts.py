@@ -83,6 +83,10 @@ class Comparison:
     # row stays as declared, so a follow-up still running is not looked at early.
     follow_up_seeds: int | None = None
 
+    def __post_init__(self) -> None:
+        if self.follow_up_seeds and (self.a.deterministic or self.b.deterministic):
+            raise ValueError(f"{self.claim}: a deterministic arm has one trial; more seeds cannot follow it up")
+
     @property
     def label(self) -> str:
         op = {"superiority": ">", "equivalence": "≈", "noninferiority": "≥ (−m)"}[self.kind]

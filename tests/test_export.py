@@ -171,6 +171,16 @@ def test_trials_a_sweep_reused_from_another_sweeps_export_are_in_its_own_export(
     assert sorted_frame(cv[old.frame.columns])["episode_rewards"].tolist() == \
         sorted_frame(old.frame)["episode_rewards"].tolist()
     assert json.loads((results / "smoke" / "s0_more" / "sweep.json").read_text())["runs"][0]["trials_run"] == 1
+    # Exported elsewhere than where they were reused from: found at the recorded path; gone: left out, and said.
+    other = tmp_path / "other"
+    assert export.main(["--tracking-uri", uri, "--out", str(other)]) == 0  # the record names .../results/smoke/s0
+    assert sorted(export.load_export(other, "s0_more", "smoke").frame["seed"]) == [2]  # /another/machine: not there
+    runs = load_sweep_parents(uri, "hri_bench", "s0_more", "smoke")
+    runs = replace(runs, borrowed={h: f"{s0}:{r}" for h, r in zip(reused["trial_hash"], reused["run_id"], strict=True)})
+    _, _, lost = export.write_sweep(runs, other, uri=None)
+    assert lost == 0 and sorted(export.load_export(other, "s0_more", "smoke").frame["seed"]) == [0, 1, 2]
+    runs = replace(runs, borrowed={**runs.borrowed, "gone000000000000": f"{s0}:nowhere"})
+    assert export.write_sweep(runs, other, uri=None)[2] == 1
 
 
 @pytest.mark.e2e

@@ -198,6 +198,11 @@ def test_a_plan_beyond_the_search_bounds_is_found_with_larger_ones_and_costed_in
     assert power.Cost.of(power.Plan(50, 5, 6, 100), tom, oracle).more_episodes == pytest.approx((5 * 180 + 200) / 3600)
     assert power.Plan(50, 5, 3, None).describe(power.Cost.of(power.Plan(50, 5, 3, None), tom, mb_i)) == \
         "3 seeds x 50 ep (no new trials), or > 2000 ep at 5 seeds"
+    small = power.Plan(50, 5, 3, 30)  # the pilot has the power already (inconclusive by chance): neither needs trials
+    assert small.describe(power.Cost.of(small, tom, mb_i)) == "3 seeds x 50 ep (no new trials), or 5 seeds x 30 ep " \
+        "(no new trials)"
+    unknown = power.trial_cost(pd.DataFrame({"wall_time": [100.0], "eval_time": [float("nan")]}), 50)
+    assert (unknown.fixed, unknown.per_episode) == (0.0, 2.0)  # no split recorded: all of it scales with episodes
 
 
 def test_where_neither_more_seeds_nor_more_episodes_alone_suffice_the_cheapest_design_has_more_of_both():
@@ -208,9 +213,10 @@ def test_where_neither_more_seeds_nor_more_episodes_alone_suffice_the_cheapest_d
     both = power.cheapest(comp, 5, 50, "superiority", tom, tom)
     assert both.seeds > 5 and both.episodes > 50 and power.power(comp, both.seeds, both.episodes, "superiority") >= 0.8
     assert both.hours == pytest.approx(power.design_hours(tom, tom, both.seeds, both.episodes, 5, 50))
-    for s in (both.seeds // 2, both.seeds * 2):  # its neighbours on either side cost more at their fewest episodes
-        e = power.episodes_needed(comp, s, "superiority")
-        assert e is None or power.design_hours(tom, tom, s, e, 5, 50) > both.hours
+    grid = sorted({5, 200, *(int(round(x)) for x in np.geomspace(5, 200, 40))})  # every design the search weighs
+    costs = [power.design_hours(tom, tom, s, max(e, 50), 5, 50) for s in grid
+             if (e := power.episodes_needed(comp, s, "superiority")) is not None]
+    assert both.hours == min(costs) and len(costs) > 3
     line = power.advise(comp, 5, 50, "superiority", tom, tom)
     assert line.endswith(f"; both: {both.describe()}") and line.startswith("> 200 seeds at 50 ep, or > 2000 ep")
 
