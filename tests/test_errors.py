@@ -127,7 +127,8 @@ BAD_INPUT = [
     # Hydra's own errors
     (["nonsense=1"], "Could not override 'nonsense'. To append to your config use +nonsense=1"),
     (["+sweep=nope"],
-     "Could not find 'sweep/nope' Available options in 'sweep': ablation_horizon, ablation_offpolicy, ablation_starts"),
+     "Could not find 'sweep/nope' Available options in 'sweep': ablation_horizon, ablation_horizon_episodes, "
+     "ablation_offpolicy"),
     (["scale=nope"], "Could not override 'scale'. No match in the defaults list."),
 ]
 
