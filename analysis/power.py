@@ -257,7 +257,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     data = verdicts.Results(args.results, args.scale)
     print(f"# seeds and episodes for {args.power:.0%} power (alpha {ALPHA:g}, margin {args.margin:g}), "
-          f"pilot: {args.results}/{args.scale}")
+          f"pilot: {verdicts._shown(args.results)}/{args.scale}")
     for c in verdicts.COMPARISONS:
         try:
             c = data.decided_on(c)  # its follow-up where complete, n_samples "max" resolved
