@@ -228,15 +228,22 @@ def advise(comp: Components | None, seeds: int, episodes: int, kind: str, a: Tri
            margin: float = MARGIN, effect: float | None = None, alpha: float = ALPHA, target: float = POWER,
            seedless: bool = False, max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES) -> str | None:
     """A comparison's plan as one line (None: no pilot with two seeds): more seeds, or more episodes, each with
-    its estimated trial-hours, and where neither alone suffices the cheapest design with more of both."""
+    its estimated trial-hours, and the cheapest design with more of both where neither alone suffices or where
+    it costs less than either."""
     pl = plan(comp, seeds, episodes, kind, margin, effect, alpha, target, seedless, max_seeds, max_episodes)
     if pl is None:
         return None
-    text = pl.describe(Cost.of(pl, a, b))
-    if seedless or pl.seeds_needed or pl.episodes_needed:
+    cost = Cost.of(pl, a, b)
+    text = pl.describe(cost)
+    if seedless:
         return text
     both = cheapest(comp, seeds, episodes, kind, a, b, margin, effect, alpha, target, max_seeds, max_episodes)
-    return f"{text}; both: {both.describe() if both else 'beyond these bounds'}"
+    if pl.seeds_needed is None and pl.episodes_needed is None:
+        return f"{text}; both: {both.describe() if both else 'beyond these bounds'}"
+    alone = [h for h in (cost.more_seeds, cost.more_episodes) if h is not None and not np.isnan(h)]
+    cheaper = both is not None and both.seeds > seeds and both.episodes > episodes and alone \
+        and both.hours < min(alone)
+    return f"{text}; both: {both.describe()}" if cheaper else text
 
 
 def main(argv: list[str] | None = None) -> int:

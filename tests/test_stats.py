@@ -221,6 +221,16 @@ def test_where_neither_more_seeds_nor_more_episodes_alone_suffice_the_cheapest_d
     assert line.endswith(f"; both: {both.describe()}") and line.startswith("> 200 seeds at 50 ep, or > 2000 ep")
 
 
+def test_a_design_with_more_of_both_is_offered_where_it_costs_less_than_either_alone():
+    comp = Components(seed=1.0, episode=20.0, residual=200.0)  # either alone can do it: 56 seeds, or 447 episodes
+    cheap = power.TrialCost(fixed=1.0, per_episode=0.5)  # re-running a trial costs little
+    assert power.advise(comp, 5, 50, "superiority", cheap, cheap) == \
+        "56 seeds x 50 ep (~0.74 trial-h), or 5 seeds x 447 ep (~0.62 trial-h); both: 10 seeds x 110 ep (~0.31 trial-h)"
+    dear = power.TrialCost(fixed=1000.0, per_episode=0.5)  # a trial trains for 1000 s: more episodes alone win
+    assert power.advise(comp, 5, 50, "superiority", dear, dear) == \
+        "56 seeds x 50 ep (~29 trial-h), or 5 seeds x 447 ep (~3.4 trial-h)"
+
+
 @pytest.mark.parametrize("kind, effect", [("superiority", 1.0), ("equivalence", 0.0)])
 def test_the_planned_design_reaches_the_target_power_in_simulated_verdicts(kind, effect):
     comp = Components(seed=1.0, episode=1.0, residual=4.0)
