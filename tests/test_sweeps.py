@@ -105,6 +105,21 @@ def test_the_simmods_seeds_follow_up_runs_nonisotropics_row_at_98_seeds_and_reus
     assert trial_hash(composed("+sweep=simmods_seeds", *same)) == trial_hash(composed("+sweep=simmods", *same))
 
 
+def test_every_follow_up_row_names_a_size_its_sweep_file_runs():
+    from analysis.verdicts import COMPARISONS
+
+    followed = [c for c in COMPARISONS if c.follow_up]
+    assert len(followed) >= 6
+    for c in followed:
+        params, _ = swept(c.follow_up, "paper")
+        text = (ROOT / "sweeps" / "sweep" / f"{c.follow_up}.yaml").read_text()
+        if c.follow_up_seeds:  # its design runs exactly that many seeds
+            assert params["seed"] == f"range({c.follow_up_seeds})", c.label
+        if c.follow_up_episodes:  # its design, or one of its commands, runs that many test episodes
+            assert params["n_test_episodes"] == str(c.follow_up_episodes) or \
+                f"n_test_episodes={c.follow_up_episodes}" in text, c.label
+
+
 def test_transfer_trains_against_the_default_human_and_shares_s0s_trials():
     transfer = composed("+sweep=transfer", "human=myopic", "learner=tom", "n_samples=200")
     assert transfer["train_human"] == composed()["human"] and transfer["human"]["name"] == "myopic"
