@@ -246,6 +246,15 @@ def advise(comp: Components | None, seeds: int, episodes: int, kind: str, a: Tri
     return f"{text}; both: {both.describe()}" if cheaper else text
 
 
+def advise_on(data, c, paired, margin: float = MARGIN, effect: float | None = None, alpha: float = ALPHA,
+              target: float = POWER, max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES) -> str | None:
+    """`advise` for a verdict row: comparison `c` of `data` (verdicts.Results), paired as `paired`, its arms'
+    trial costs from their pilot trials (what verdicts.evaluate and main both print)."""
+    a, b = (trial_cost(data.trials(arm), paired.episodes, arm.deterministic) for arm in (c.a, c.b))
+    return advise(components(paired), max(paired.n_seeds), paired.episodes, c.kind, a, b, margin, effect, alpha,
+                  target, paired.seedless, max_seeds, max_episodes)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Print the seeds and episodes every comparison of the verdict table needs, from an export as the pilot."""
     from analysis import verdicts
@@ -272,10 +281,8 @@ def main(argv: list[str] | None = None) -> int:
         except (LookupError, ValueError) as e:
             print(f"{c.finding}\t{c.label}\tno pilot: {e}")
             continue
-        a, b = (trial_cost(data.trials(arm), paired.episodes, arm.deterministic) for arm in (c.a, c.b))
-        text = advise(components(paired), max(paired.n_seeds), paired.episodes, c.kind, a, b, args.margin,
-                      args.effect, target=args.power, seedless=paired.seedless, max_seeds=args.max_seeds,
-                      max_episodes=args.max_episodes)
+        text = advise_on(data, c, paired, args.margin, args.effect, target=args.power, max_seeds=args.max_seeds,
+                         max_episodes=args.max_episodes)
         print(f"{c.finding}\t{c.label}\tpilot {paired.describe()}\t{text or 'pilot has one seed'}")
     return 0
 

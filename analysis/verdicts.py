@@ -33,7 +33,6 @@ from analysis.stats import (
     Paired,
     Result,
     compare,
-    components,
     pair,
     wide,
 )
@@ -360,9 +359,7 @@ def evaluate(data: Results, comparisons: list[Comparison] = COMPARISONS, margin:
         result = compare(paired, c.kind, margin, alpha, n_resamples)
         note = ""
         if result.verdict == INCONCLUSIVE:
-            a, b = (power.trial_cost(data.trials(arm), paired.episodes, arm.deterministic) for arm in (c.a, c.b))
-            plan = power.advise(components(paired), max(paired.n_seeds), paired.episodes, c.kind, a, b, margin,
-                                alpha=alpha, target=target, seedless=paired.seedless)
+            plan = power.advise_on(data, c, paired, margin, alpha=alpha, target=target)
             note = f"{target:.0%} power needs {plan}" if plan else "needs at least 2 seeds per arm for a test"
         rows.append(Row(c, result, note))
     return rows
