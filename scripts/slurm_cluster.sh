@@ -2,10 +2,12 @@
 # A single-node Slurm cluster on this machine, from Debian's packages, for `make test-cluster`.
 #
 #   scripts/slurm_cluster.sh up       install what is missing, start munged (unless one runs), a private MariaDB,
-#                                     slurmdbd, slurmctld and slurmd; wait until a job runs
+#                                     slurmdbd, slurmctld and slurmd; wait until a job runs. A state directory
+#                                     left by an earlier `up` whose daemons are gone is cleared first
 #   scripts/slurm_cluster.sh down     cancel the cluster's jobs, stop only the daemons `up` started, remove the
 #                                     files it wrote (packages stay installed)
-#   scripts/slurm_cluster.sh status
+#   scripts/slurm_cluster.sh status   which of the daemons `up` started still run, and sinfo
+#   scripts/slurm_cluster.sh logs     the last lines of the cluster's logs (make test-cluster prints them on failure)
 #
 # Root only (it writes /etc/slurm and starts daemons). slurmdbd (Slurm's accounting, over MariaDB) is there
 # because submitit asks `sacct` for the state of a job that ended without a result (a cancelled task): without
@@ -144,7 +146,11 @@ EOF
 up() {
     need_root
     if [ -s "$STATE/started" ]; then
-        say "already up (started by an earlier \`up\`; \`$0 down\` stops it)"; return 0
+        if all_running; then say "already up (started by an earlier \`up\`; \`$0 down\` stops it)"; return 0; fi
+        # A state file whose daemons are gone (a reboot, a killed machine, a disk copied from a machine whose
+        # cluster was up): clear it as \`down\` would, then start afresh.
+        say "$STATE lists daemons that no longer run: clearing that stale state first"
+        down
     fi
     for d in slurmctld slurmd slurmdbd; do
         if pgrep -x "$d" >/dev/null; then die "a $d already runs on this machine: not starting a second cluster"; fi
@@ -169,9 +175,18 @@ up() {
     say "up: $(sinfo -h -o '%P %D %c %m %t' | head -1) (partition nodes cpus memory state); state in $STATE"
 }
 
+ours() {  # ours NAME PID: that pid runs and is still the process we started (not a reused pid)
+    [ -r "/proc/$2/cmdline" ] && tr '\0' ' ' < "/proc/$2/cmdline" | grep -q "$1"
+}
+
+all_running() {  # every daemon listed in $STATE/started still runs
+    local name pid
+    while read -r name pid; do ours "$name" "$pid" || return 1; done < "$STATE/started"
+}
+
 stop_pid() {  # stop_pid NAME PID: only if that pid is still the process we started; says what it did
     local name=$1 pid=$2
-    if ! { [ -r "/proc/$pid/cmdline" ] && tr '\0' ' ' < "/proc/$pid/cmdline" | grep -q "$name"; }; then
+    if ! ours "$name" "$pid"; then
         say "$name ($pid) was not running"; return 0
     fi
     kill -TERM "$pid" 2>/dev/null || true
@@ -202,14 +217,24 @@ down() {
 status() {
     [ -s "$STATE/started" ] || { say "not up"; return 0; }
     while read -r name pid; do
-        if kill -0 "$pid" 2>/dev/null; then say "$name $pid running"; else say "$name $pid gone"; fi
+        if ours "$name" "$pid"; then say "$name $pid running"; else say "$name $pid gone"; fi
     done < "$STATE/started"
     sinfo || true
+}
+
+logs() {  # the last lines of every log `up` keeps, for a failed test run (`down` removes them)
+    [ -d "$STATE" ] || { say "no state directory $STATE"; return 0; }
+    local f
+    for f in "$STATE"/slurm*.log "$STATE"/*.out "$STATE"/mariadb/mysqld.log; do
+        [ -s "$f" ] || continue
+        echo "==> $f <=="; tail -n 10 "$f"
+    done
 }
 
 case "${1:-}" in
     up) up ;;
     down) down ;;
     status) status ;;
-    *) echo "usage: $0 up|down|status" >&2; exit 2 ;;
+    logs) logs ;;
+    *) echo "usage: $0 up|down|status|logs" >&2; exit 2 ;;
 esac
