@@ -106,10 +106,9 @@ class TrialCost:
 
 def trial_cost(trials: pd.DataFrame, episodes: int, deterministic: bool = False) -> TrialCost:
     """An arm's trial cost from its pilot trials: the median eval_time (the test episodes) and the median wall_time
-    less that (the rest); medians, so that the first trials of
-    a machine, which compile kernels, do not set it. A pilot whose models came from the cache paid no training:
-    where a new trial must train, the estimate is low; a one-trial arm (the oracle) whose trial compiled its
-    kernels makes it high."""
+    less that (the rest); medians, so that the first trials of a machine, which compile kernels, do not set it.
+    A pilot whose models came from the cache paid no training: where a new trial must train, the estimate is low;
+    a one-trial arm (the oracle) whose trial compiled its kernels makes it high."""
     wall = float(trials["wall_time"].median()) if "wall_time" in trials else float("nan")  # unknown: no hours shown
     test = float(trials["eval_time"].median()) if "eval_time" in trials else float("nan")
     if np.isnan(test):  # no split recorded: all of it scales with the episodes
@@ -202,11 +201,11 @@ class Plan:
     def describe(self, cost: Cost | None = None) -> str:
         """The plan as the verdict table shows it; with `cost`, each alternative's estimated trial-hours."""
         seeds_h, episodes_h = (cost.more_seeds, cost.more_episodes) if cost else (None, None)
-        at_s = (f"{self.seeds} seeds x {self.episodes_needed} ep" + _hours(episodes_h)) if self.episodes_needed else \
-            f"> {self.max_episodes} ep at {self.seeds} seeds"
         if self.seedless:
             return (f"{self.episodes_needed} ep{_hours(episodes_h)}" if self.episodes_needed else
                     f"> {self.max_episodes} ep") + " (deterministic arms: seeds add nothing)"
+        at_s = (f"{self.seeds} seeds x {self.episodes_needed} ep" + _hours(episodes_h)) if self.episodes_needed else \
+            f"> {self.max_episodes} ep at {self.seeds} seeds"
         at_e = (f"{self.seeds_needed} seeds x {self.episodes} ep" + _hours(seeds_h)) if self.seeds_needed else \
             f"> {self.max_seeds} seeds at {self.episodes} ep"
         return f"{at_e}, or {at_s}"
