@@ -53,21 +53,61 @@ def jobs(sweep: str, scale: str, sweeps: Path = SWEEPS) -> pd.DataFrame:
 def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataFrame) -> float:
     """Estimated trial-hours of the planned jobs not done: per (learner, n_samples), the jobs beyond the done
     trials times the mean wall_time of `done`'s trials of that learner and size (the sweep's own), else of
-    `cost_of`'s (all exported trials), else `cost_of`'s mean for the learner. NaN if some missing job's learner has
-    no trial at all, or the design does not sweep learner and n_samples."""
+    `cost_of`'s (all exported trials) of that human too where the design names one, else of any human, else
+    `cost_of`'s mean for the learner. Where the design sets
+    n_test_episodes and the trials record eval_time and params.n_test_episodes, a trial's test episodes are
+    scaled to the planned number (its wall_time less eval_time, plus eval_time per episode times the planned
+    episodes). NaN if some missing job's learner has no trial at all, or the design does not sweep learner and
+    n_samples."""
     if not {"learner", "n_samples"} <= set(planned_jobs):
         return float("nan")
-    done = done.astype({"n_samples": int, "wall_time": float})
-    want = planned_jobs.astype({"n_samples": int}).value_counts(["learner", "n_samples"])
-    missing = (want - done.value_counts(["learner", "n_samples"]).reindex(want.index, fill_value=0)).clip(lower=0)
-    own = done.groupby(["learner", "n_samples"])["wall_time"].mean()
-    by_size = cost_of.groupby(["learner", "n_samples"])["wall_time"].mean()
-    by_learner = cost_of.groupby("learner")["wall_time"].mean()
+    done, cost_of = _per_episode(done), _per_episode(cost_of)
+    scaled = "n_test_episodes" in planned_jobs and "per_episode" in cost_of
+    by_human = "human" in planned_jobs and "human" in cost_of
+    match = ["learner", "n_samples"] + (["human"] if by_human else []) + (["n_test_episodes"] if scaled else [])
+    planned = planned_jobs.astype({"n_samples": int} | ({"n_test_episodes": int} if scaled else {}))
+    if scaled:  # a done trial counts against the planned jobs of its own size only
+        done = done.assign(n_test_episodes=pd.to_numeric(done.get("params.n_test_episodes", pd.Series(
+            index=done.index, dtype=float)), errors="coerce"))
+    if by_human and "human" not in done:
+        done = done.assign(human=pd.Series(index=done.index, dtype=str))
+    want = planned.value_counts(match)
+    missing = (want - done.value_counts(match).reindex(want.index, fill_value=0)).clip(lower=0)
     seconds = 0.0
-    for (learner, n), count in missing[missing > 0].items():
-        each = own.get((learner, n), by_size.get((learner, n), by_learner.get(learner, float("nan"))))
+    for key, count in missing[missing > 0].items():
+        job = dict(zip(match, key, strict=True))
+        learner, n = job["learner"], job["n_samples"]
+        same_human = _of(cost_of, learner, n, job["human"]) if by_human else cost_of.iloc[:0]
+        source = next((d for d in (_of(done, learner, n), same_human, _of(cost_of, learner, n),
+                                   _of(cost_of, learner)) if len(d)), None)
+        if source is None:
+            return float("nan")
+        each = source["wall_time"].mean()
+        if scaled and "per_episode" in source and source["per_episode"].notna().all():
+            each = (source["wall_time"] - source["eval_time"]).clip(lower=0).mean() + \
+                source["per_episode"].mean() * job["n_test_episodes"]
         seconds += count * each
     return seconds / 3600
+
+
+def _per_episode(trials: pd.DataFrame) -> pd.DataFrame:
+    """The trials with n_samples an int, wall_time a float and, where eval_time and params.n_test_episodes are
+    recorded, the test episodes' seconds per episode (column per_episode)."""
+    trials = trials.astype({"n_samples": int, "wall_time": float})
+    if {"eval_time", "params.n_test_episodes"} <= set(trials):
+        trials = trials.assign(per_episode=trials["eval_time"].astype(float)
+                               / pd.to_numeric(trials["params.n_test_episodes"], errors="coerce"))
+    return trials
+
+
+def _of(trials: pd.DataFrame, learner: str, n: int | None = None, human: str | None = None) -> pd.DataFrame:
+    """The trials of a learner (and size, and human)."""
+    pick = trials["learner"] == learner
+    if n is not None:
+        pick &= trials["n_samples"] == n
+    if human is not None:
+        pick &= trials["human"] == human
+    return trials[pick]
 
 
 def wall_minutes(runs: list[dict], done: int) -> tuple[float, bool]:
@@ -109,7 +149,8 @@ def render(t: pd.DataFrame, scale: str) -> str:
     lines = [f"cost of the {scale}-scale sweeps in the export (trial-hours = summed trials.csv wall_time / 3600; "
              "'new': not in an earlier sweep of the table; 'left-h': estimated trial-hours of the planned jobs "
              "not done, from the mean wall_time of exported trials of the same learner and n_samples, "
-             "the sweep's own first; 'wall-min': summed wall minutes of its recorded commands, '>=' a lower bound "
+             "the sweep's own first, then the same human's, with the test episodes' time scaled to a design "
+             "that sets n_test_episodes; 'wall-min': summed wall minutes of its recorded commands, '>=' a lower bound "
              "where some trials ran under unrecorded ones, '-' none recorded; 'done' above 'planned': trials of "
              "commands beyond the sweep file's design, e.g. a companion command or a powered follow-up's extra seeds)",
              f"{'sweep':<{w}} {'planned':>7} {'done':>5} {'new':>5} {'trial-h':>8} {'left-h':>7} {'wall-min':>9}  "

@@ -129,9 +129,11 @@ def _comparisons() -> list[Comparison]:
     # model-based learner at its largest size against PPO at its largest budget (10^6 env steps at paper scale)
     c += [Comparison("5", "PPO, with orders of magnitude more data, does not match the model-based methods",
                      Arm(learner, M), Arm("ppo", M, sweep="s0_ppo")) for learner in ("tom", "mb_off", "mb_on", "mb_i")]
-    for h in SIMMODS:
+    for h in SIMMODS:  # bounded_controls' is followed up with the 78 seeds x 329 episodes the power helper asked for
+        more = {"follow_up": "simmods_bounded", "follow_up_seeds": 78, "follow_up_episodes": 329} \
+            if h == "bounded_controls" else {}
         c.append(Comparison("6", "ToM performs better initially across the board",
-                            Arm("tom", 0, h, "simmods"), Arm("mb_i", 0, h, "simmods")))
+                            Arm("tom", 0, h, "simmods"), Arm("mb_i", 0, h, "simmods"), **more))
     for h in SIMMODS:  # nonisotropic's is followed up with the 98 seeds the power helper asked for
         more = {"follow_up": "simmods_seeds", "follow_up_seeds": 98} if h == "nonisotropic" else {}
         c.append(Comparison("6", "the black box does not surpass ToM", Arm("tom", M, h, "simmods"),

@@ -272,6 +272,26 @@ def test_what_is_left_is_estimated_from_the_mean_cost_of_trials_of_the_same_lear
     assert np.isnan(cost.left_hours(design.assign(learner="mb_n"), done.iloc[:0], cost_of))  # nothing to go by
 
 
+def test_a_design_with_more_test_episodes_is_estimated_with_each_trials_test_part_scaled_to_them():
+    design = pd.DataFrame({"learner": ["tom"] * 3, "n_samples": ["0"] * 3, "n_test_episodes": ["50", "500", "500"]})
+    cost_of = pd.DataFrame({"learner": ["tom", "tom"], "n_samples": [0, 0], "wall_time": [70.0, 90.0],
+                            "eval_time": [50.0, 70.0], "params.n_test_episodes": ["50", "50"]})
+    # 20 s outside the test episodes, 1.2 s per test episode: 80 s at 50 episodes, 620 s at 500
+    assert cost.left_hours(design, cost_of.iloc[:0], cost_of) == pytest.approx((80 + 2 * 620) / 3600)
+    # The sweep's own trial, at 500 episodes (20 s + 0.1 s per episode), counts against a 500-episode job and
+    # prices the other two: 25 s at 50 episodes, 70 s at 500
+    own = cost_of.iloc[:1].assign(**{"params.n_test_episodes": "500"})
+    assert cost.left_hours(design, own, cost_of) == pytest.approx((25 + 70) / 3600)
+
+
+def test_a_design_that_names_its_human_is_estimated_from_that_humans_trials_where_there_are_some():
+    design = pd.DataFrame({"learner": ["tom", "tom"], "n_samples": ["0", "0"], "human": ["myopic", "panicking"]})
+    cost_of = pd.DataFrame({"learner": ["tom"] * 3, "n_samples": [0] * 3, "human": ["myopic", "default", "default"],
+                            "wall_time": [300.0, 30.0, 60.0]})
+    # myopic's own 300 s; panicking has no trial: tom at n=0 against any human, 130 s
+    assert cost.left_hours(design, cost_of.iloc[:0], cost_of) == pytest.approx((300 + 130) / 3600)
+
+
 def test_the_cost_table_marks_a_total_with_an_unknown_part_as_a_lower_bound():
     t = pd.DataFrame({"sweep": ["s0", "simmods"], "planned": [120, 630], "done": [120, 80], "new": [120, 80],
                       "trial_hours": [4.77, 3.05], "left_hours": [0.0, float("nan")], "wall_min": [60.0, 30.0],

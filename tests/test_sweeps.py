@@ -48,7 +48,8 @@ def test_there_is_a_sweep_per_figure_per_ablation_and_per_powered_follow_up():
     assert SWEEPS == ["ablation_horizon", "ablation_horizon_episodes", "ablation_offpolicy", "ablation_starts",
                       "ablation_starts_episodes", "aggressive",
                       "s0", "s0_episodes",
-                      "s0_ppo", "s0_unbounded", "simmods", "simmods_seeds", "transfer", "transfer_episodes"]
+                      "s0_ppo", "s0_unbounded", "simmods", "simmods_bounded", "simmods_seeds", "transfer",
+                      "transfer_episodes"]
 
 
 @pytest.mark.parametrize("scale", ["smoke", "paper"])
@@ -103,6 +104,17 @@ def test_the_simmods_seeds_follow_up_runs_nonisotropics_row_at_98_seeds_and_reus
     assert list(params).index("seed") < list(params).index("learner")  # a seed's two arms run next to each other
     same = ["human=nonisotropic", "learner=tom", "n_samples=2000", "seed=4", "scale=paper"]
     assert trial_hash(composed("+sweep=simmods_seeds", *same)) == trial_hash(composed("+sweep=simmods", *same))
+
+
+def test_the_simmods_bounded_follow_up_runs_bounded_controls_first_row_at_78_seeds_and_329_episodes():
+    params, _ = swept("simmods_bounded", "paper")
+    assert (params["human"], params["learner"], params["n_samples"], params["seed"], params["n_test_episodes"]) == \
+        ("bounded_controls", "mb_i,tom", "0", "range(78)", "329")
+    assert list(params).index("seed") < list(params).index("learner")  # a seed's two arms run next to each other
+    same = ["human=bounded_controls", "learner=tom", "n_samples=0", "seed=4", "scale=paper"]
+    pilot = composed("+sweep=simmods", *same)
+    assert trial_hash(composed("+sweep=simmods_bounded", *same, "n_test_episodes=50")) == trial_hash(pilot)
+    assert trial_hash(composed("+sweep=simmods_bounded", *same, "n_test_episodes=329")) != trial_hash(pilot)
 
 
 def test_every_follow_up_row_names_a_size_its_sweep_file_runs():
