@@ -51,10 +51,10 @@ def jobs(sweep: str, scale: str, sweeps: Path = SWEEPS) -> pd.DataFrame:
 
 
 def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataFrame) -> float:
-    """Estimated trial-hours of the planned jobs not done: per (learner, n_samples), the jobs beyond the done
-    trials times the mean wall_time of `done`'s trials of that learner and size (the sweep's own), else of
-    `cost_of`'s (all exported trials) of that human too where the design names one, else of any human, else
-    `cost_of`'s mean for the learner. Where the design sets
+    """Estimated trial-hours of the planned jobs not done: per (learner, n_samples), and human where the design
+    names one, the jobs beyond the done trials times the mean wall_time of trials of that learner and size: the
+    sweep's own (`done`) against that human, else all exported ones (`cost_of`) against it, else the sweep's own,
+    else all exported ones, against any human; else `cost_of`'s mean for the learner. Where the design sets
     n_test_episodes and the trials record eval_time and params.n_test_episodes, a trial's test episodes are
     scaled to the planned number (its wall_time less eval_time, plus eval_time per episode times the planned
     episodes). NaN if some missing job's learner has no trial at all, or the design does not sweep learner and
@@ -77,9 +77,9 @@ def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataF
     for key, count in missing[missing > 0].items():
         job = dict(zip(match, key, strict=True))
         learner, n = job["learner"], job["n_samples"]
-        same_human = _of(cost_of, learner, n, job["human"]) if by_human else cost_of.iloc[:0]
-        source = next((d for d in (_of(done, learner, n), same_human, _of(cost_of, learner, n),
-                                   _of(cost_of, learner)) if len(d)), None)
+        human = (_of(done, learner, n, job["human"]), _of(cost_of, learner, n, job["human"])) if by_human else ()
+        source = next((d for d in (*human, _of(done, learner, n), _of(cost_of, learner, n), _of(cost_of, learner))
+                       if len(d)), None)
         if source is None:
             return float("nan")
         each = source["wall_time"].mean()
