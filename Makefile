@@ -46,7 +46,8 @@ test-compiled: install
 # Sweeps on a real Slurm cluster: a single-node one on this machine (root; Debian's slurm-wlm, munge, slurmdbd
 # and MariaDB, installed if missing), then tests/test_cluster.py, then down again (KEEP_CLUSTER=1 keeps it up).
 test-cluster: install
-	scripts/slurm_cluster.sh up || { scripts/slurm_cluster.sh logs; scripts/slurm_cluster.sh down; exit 1; }
+	scripts/slurm_cluster.sh up || { scripts/slurm_cluster.sh logs; scripts/slurm_cluster.sh status; \
+	  scripts/slurm_cluster.sh down; exit 1; }
 	$(BIN)/python -m pytest -q -m cluster tests/test_cluster.py; rc=$$?; \
 	  if [ $$rc -ne 0 ]; then scripts/slurm_cluster.sh logs; scripts/slurm_cluster.sh status; fi; \
 	  if [ -z "$(KEEP_CLUSTER)" ]; then scripts/slurm_cluster.sh down; fi; exit $$rc

@@ -9,10 +9,13 @@ trained against are s0's) is counted once, under the first sweep. "planned" is t
 file's `hydra.sweeper.params` expand to at this scale (Hydra's override parser), for the whole design; "done"
 counts every exported trial, so it exceeds "planned" where commands ran more (a companion command, a powered
 follow-up's extra seeds: sweeps/README.md).
-"left" estimates what the rest would cost: for each learner and n_samples, the planned jobs not done yet times
-the mean wall_time of the sweep's own exported trials of that learner and size, else of any sweep's (any human),
-else the learner's mean over all sizes; '?' where no trial of the learner exists (the total then shows the
-known part as a lower bound, '>='). A guide for planning, not a measurement.
+"left" estimates what the rest would cost: for each learner and n_samples (and human, where the design sweeps
+it), the planned jobs not done yet times the mean wall_time of exported trials of that learner and size, in the
+order of `left_hours`, else the learner's mean over all sizes; '?' where no trial of the learner exists (the
+total then shows the known part as a lower bound, '>='). Where the design sets n_test_episodes, the test
+episodes' time is scaled to it linearly; the planner runs a trial's test episodes as one batch, so their time
+grows less than that (tom at n = 2000, the export's medians: eval_time 86 s for 287 episodes, 219 s for 1522
+with one start, against ~59 and ~20 s for 50), and such an estimate is likely high. A guide for planning, not a measurement.
 "wall-min" sums the wall minutes of the sweep's parent runs (one per command) recorded in sweep.json's `runs`;
 '>=' where some of its trials ran under a parent the export has no record of (exported before the record
 existed, or still running), '-' where none is recorded.
@@ -57,8 +60,8 @@ def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataF
     else all exported ones, against any human; else `cost_of`'s mean for the learner. Where the design sets
     n_test_episodes and the trials record eval_time and params.n_test_episodes, a trial's test episodes are
     scaled to the planned number (its wall_time less eval_time, plus eval_time per episode times the planned
-    episodes). NaN if some missing job's learner has no trial at all, or the design does not sweep learner and
-    n_samples."""
+    episodes; likely high, since the planner batches a trial's test episodes). NaN if some missing job's learner
+    has no trial at all, or the design does not sweep learner and n_samples."""
     if not {"learner", "n_samples"} <= set(planned_jobs):
         return float("nan")
     done, cost_of = _per_episode(done), _per_episode(cost_of)
@@ -83,9 +86,10 @@ def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataF
         if source is None:
             return float("nan")
         each = source["wall_time"].mean()
-        if scaled and "per_episode" in source and source["per_episode"].notna().all():
-            each = (source["wall_time"] - source["eval_time"]).clip(lower=0).mean() + \
-                source["per_episode"].mean() * job["n_test_episodes"]
+        timed = source[source["per_episode"].notna()] if scaled and "per_episode" in source else source.iloc[:0]
+        if len(timed):  # linear in the episodes: likely high, as the planner batches them (module docstring)
+            each = (timed["wall_time"] - timed["eval_time"]).clip(lower=0).mean() + \
+                timed["per_episode"].mean() * job["n_test_episodes"]
         seconds += count * each
     return seconds / 3600
 
@@ -149,8 +153,9 @@ def render(t: pd.DataFrame, scale: str) -> str:
     lines = [f"cost of the {scale}-scale sweeps in the export (trial-hours = summed trials.csv wall_time / 3600; "
              "'new': not in an earlier sweep of the table; 'left-h': estimated trial-hours of the planned jobs "
              "not done, from the mean wall_time of exported trials of the same learner and n_samples, "
-             "the sweep's own first, then the same human's, with the test episodes' time scaled to a design "
-             "that sets n_test_episodes; 'wall-min': summed wall minutes of its recorded commands, '>=' a lower bound "
+             "against the job's human first (the sweep's own, then any sweep's), then against any human; where "
+             "the design sets n_test_episodes, the test episodes' time scaled to it linearly, likely high as "
+             "they run batched; 'wall-min': summed wall minutes of its recorded commands, '>=' a lower bound "
              "where some trials ran under unrecorded ones, '-' none recorded; 'done' above 'planned': trials of "
              "commands beyond the sweep file's design, e.g. a companion command or a powered follow-up's extra seeds)",
              f"{'sweep':<{w}} {'planned':>7} {'done':>5} {'new':>5} {'trial-h':>8} {'left-h':>7} {'wall-min':>9}  "

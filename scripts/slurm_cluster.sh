@@ -146,17 +146,20 @@ EOF
 up() {
     need_root
     if [ -s "$STATE/started" ]; then
-        if all_running; then say "already up (started by an earlier \`up\`; \`$0 down\` stops it)"; return 0; fi
-        # A state file whose daemons are gone (a reboot, a killed machine, a disk copied from a machine whose
-        # cluster was up): clear it as \`down\` would, then start afresh.
-        say "$STATE lists daemons that no longer run: clearing that stale state first"
+        if [ -e "$STATE/up_ok" ] && all_running; then
+            say "already up (started by an earlier \`up\`; \`$0 down\` stops it)"; return 0
+        fi
+        # A state directory from an \`up\` that did not finish, or whose daemons are gone (a reboot, a killed
+        # machine, a disk copied from a machine whose cluster was up): clear it as \`down\` would, then start afresh.
+        say "$STATE is from an \`up\` that did not finish or whose daemons no longer run: clearing it first"
         down
     fi
     for d in slurmctld slurmd slurmdbd; do
         if pgrep -x "$d" >/dev/null; then die "a $d already runs on this machine: not starting a second cluster"; fi
     done
     install_packages
-    mkdir -p "$STATE"; : > "$STATE/started"; : > "$STATE/created"
+    mkdir -p "$STATE"; : > "$STATE/started"; : > "$STATE/created"; rm -f "$STATE/up_ok"
+    cat /proc/sys/kernel/random/boot_id > "$STATE/boot_id"  # pids recorded below mean nothing after a reboot
     write_configs
     start_munge
     start_mariadb
@@ -172,11 +175,14 @@ up() {
     wait_for 60 "the node to be idle" sh -c 'sinfo -h -N -o %t | grep -qx idle'
     timeout 60 srun -N1 -n1 -t 1 true || die "a test job (srun true) did not run (logs in $STATE)"
     wait_for 60 "the node to be idle after the test job" sh -c 'sinfo -h -N -o %t | grep -qx idle'
+    : > "$STATE/up_ok"  # every daemon started and a job ran: only now is this cluster "up"
     say "up: $(sinfo -h -o '%P %D %c %m %t' | head -1) (partition nodes cpus memory state); state in $STATE"
 }
 
-ours() {  # ours NAME PID: that pid runs and is still the process we started (not a reused pid)
-    [ -r "/proc/$2/cmdline" ] && tr '\0' ' ' < "/proc/$2/cmdline" | grep -q "$1"
+ours() {  # ours NAME PID: that pid runs the daemon we started, in this boot (a pid recorded before a reboot,
+          # or on the machine a disk was copied from, names some other process or none)
+    [ "$(cat "$STATE/boot_id" 2>/dev/null)" = "$(cat /proc/sys/kernel/random/boot_id)" ] &&
+        [ "$(cat "/proc/$2/comm" 2>/dev/null)" = "$1" ]
 }
 
 all_running() {  # every daemon listed in $STATE/started still runs
@@ -225,7 +231,7 @@ status() {
 logs() {  # the last lines of every log `up` keeps, for a failed test run (`down` removes them)
     [ -d "$STATE" ] || { say "no state directory $STATE"; return 0; }
     local f
-    for f in "$STATE"/slurm*.log "$STATE"/*.out "$STATE"/mariadb/mysqld.log; do
+    for f in "$STATE"/slurm*.log "$STATE"/*.out "$STATE"/mariadb/mysqld.log /var/log/munge/munged.log; do
         [ -s "$f" ] || continue
         echo "==> $f <=="; tail -n 10 "$f"
     done

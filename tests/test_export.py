@@ -290,6 +290,10 @@ def test_a_design_that_names_its_human_is_estimated_from_that_humans_trials_wher
                             "wall_time": [300.0, 30.0, 60.0]})
     # myopic's own 300 s; panicking has no trial: tom at n=0 against any human, 130 s
     assert cost.left_hours(design, cost_of.iloc[:0], cost_of) == pytest.approx((300 + 130) / 3600)
+    # a trial of the sweep's own against default prices neither job before the other sweeps' myopic one, and
+    # panicking's before the other sweeps' trials against any human
+    own = pd.DataFrame({"learner": ["tom"], "n_samples": [0], "human": ["default"], "wall_time": [1000.0]})
+    assert cost.left_hours(design, own, pd.concat([cost_of, own])) == pytest.approx((300 + 1000) / 3600)
 
 
 def test_the_cost_table_marks_a_total_with_an_unknown_part_as_a_lower_bound():

@@ -115,6 +115,11 @@ def test_the_simmods_bounded_follow_up_runs_bounded_controls_first_row_at_78_see
     pilot = composed("+sweep=simmods", *same)
     assert trial_hash(composed("+sweep=simmods_bounded", *same, "n_test_episodes=50")) == trial_hash(pilot)
     assert trial_hash(composed("+sweep=simmods_bounded", *same, "n_test_episodes=329")) != trial_hash(pilot)
+    from analysis.verdicts import COMPARISONS
+
+    [row] = [c for c in COMPARISONS if c.follow_up == "simmods_bounded"]  # decided there only at its full size
+    assert (row.a.learner, row.b.learner, row.a.n_samples, row.a.human, row.follow_up_seeds, row.follow_up_episodes) \
+        == ("tom", "mb_i", 0, "bounded_controls", 78, 329)
 
 
 def test_every_follow_up_row_names_a_size_its_sweep_file_runs():
