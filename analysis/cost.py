@@ -10,12 +10,14 @@ file's `hydra.sweeper.params` expand to at this scale (Hydra's override parser),
 counts every exported trial, so it exceeds "planned" where commands ran more (a companion command, a powered
 follow-up's extra seeds: sweeps/README.md).
 "left" estimates what the rest would cost: for each learner and n_samples (and human, where the design sweeps
-it), the planned jobs not done yet times the mean wall_time of exported trials of that learner and size, in the
-order of `left_hours`, else the learner's mean over all sizes; '?' where no trial of the learner exists (the
+it), the planned jobs not done yet times the median wall_time of exported trials of that learner and size, in
+the order of `left_hours`, else the learner's median over all sizes (medians, as the power helper's: the first
+trials of a machine compile kernels, and later ones do not); '?' where no trial of the learner exists (the
 total then shows the known part as a lower bound, '>='). Where the design sets n_test_episodes, the test
-episodes' time is scaled to it linearly; the planner runs a trial's test episodes as one batch, so their time
-grows less than that (tom at n = 2000, the export's medians: eval_time 86 s for 287 episodes, 219 s for 1522
-with one start, against ~59 and ~20 s for 50), and such an estimate is likely high. A guide for planning, not a measurement.
+episodes' time is scaled to it linearly (`power.trial_cost`, the power helper's own estimate); the planner runs
+a trial's test episodes as one batch, so their time grows less than that (tom at n = 2000, the export's medians:
+eval_time 86 s for 287 episodes, 219 s for 1522 with one start, against ~59 and ~20 s for 50), and such an
+estimate is likely high. A guide for planning, not a measurement.
 "wall-min" sums the wall minutes of the sweep's parent runs (one per command) recorded in sweep.json's `runs`;
 '>=' where some of its trials ran under a parent the export has no record of (exported before the record
 existed, or still running), '-' where none is recorded.
@@ -32,7 +34,7 @@ import pandas as pd
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import OmegaConf
 
-from analysis import export
+from analysis import export, power
 
 ROOT = Path(__file__).resolve().parent.parent
 SWEEPS = ROOT / "sweeps" / "sweep"
@@ -55,23 +57,22 @@ def jobs(sweep: str, scale: str, sweeps: Path = SWEEPS) -> pd.DataFrame:
 
 def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataFrame) -> float:
     """Estimated trial-hours of the planned jobs not done: per (learner, n_samples), and human where the design
-    names one, the jobs beyond the done trials times the mean wall_time of trials of that learner and size: the
+    names one, the jobs beyond the done trials times a trial's cost from trials of that learner and size: the
     sweep's own (`done`) against that human, else all exported ones (`cost_of`) against it, else the sweep's own,
-    else all exported ones, against any human; else `cost_of`'s mean for the learner. Where the design sets
-    n_test_episodes and the trials record eval_time and params.n_test_episodes, a trial's test episodes are
-    scaled to the planned number (its wall_time less eval_time, plus eval_time per episode times the planned
-    episodes; likely high, since the planner batches a trial's test episodes). NaN if some missing job's learner
-    has no trial at all, or the design does not sweep learner and n_samples."""
+    else all exported ones, against any human; else `cost_of`'s trials of the learner. A trial's cost is the
+    sources' median wall_time; where the design sets n_test_episodes, `power.trial_cost` of the sources that record
+    eval_time and params.n_test_episodes at the planned episodes (linear in them: likely high, since the planner
+    batches a trial's test episodes). NaN if some missing job's learner has no trial at all, or the design does not
+    sweep learner and n_samples."""
     if not {"learner", "n_samples"} <= set(planned_jobs):
         return float("nan")
-    done, cost_of = _per_episode(done), _per_episode(cost_of)
-    scaled = "n_test_episodes" in planned_jobs and "per_episode" in cost_of
+    done, cost_of = _typed(done), _typed(cost_of)
+    scaled = "n_test_episodes" in planned_jobs and {"eval_time", "params.n_test_episodes"} <= set(cost_of)
     by_human = "human" in planned_jobs and "human" in cost_of
     match = ["learner", "n_samples"] + (["human"] if by_human else []) + (["n_test_episodes"] if scaled else [])
     planned = planned_jobs.astype({"n_samples": int} | ({"n_test_episodes": int} if scaled else {}))
     if scaled:  # a done trial counts against the planned jobs of its own size only
-        done = done.assign(n_test_episodes=pd.to_numeric(done.get("params.n_test_episodes", pd.Series(
-            index=done.index, dtype=float)), errors="coerce"))
+        done = done.assign(n_test_episodes=_episodes(done))
     if by_human and "human" not in done:
         done = done.assign(human=pd.Series(index=done.index, dtype=str))
     want = planned.value_counts(match)
@@ -85,23 +86,30 @@ def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataF
                        if len(d)), None)
         if source is None:
             return float("nan")
-        each = source["wall_time"].mean()
-        timed = source[source["per_episode"].notna()] if scaled and "per_episode" in source else source.iloc[:0]
-        if len(timed):  # linear in the episodes: likely high, as the planner batches them (module docstring)
-            each = (timed["wall_time"] - timed["eval_time"]).clip(lower=0).mean() + \
-                timed["per_episode"].mean() * job["n_test_episodes"]
-        seconds += count * each
+        seconds += count * _trial_seconds(source, job["n_test_episodes"] if scaled else None)
     return seconds / 3600
 
 
-def _per_episode(trials: pd.DataFrame) -> pd.DataFrame:
-    """The trials with n_samples an int, wall_time a float and, where eval_time and params.n_test_episodes are
-    recorded, the test episodes' seconds per episode (column per_episode)."""
-    trials = trials.astype({"n_samples": int, "wall_time": float})
-    if {"eval_time", "params.n_test_episodes"} <= set(trials):
-        trials = trials.assign(per_episode=trials["eval_time"].astype(float)
-                               / pd.to_numeric(trials["params.n_test_episodes"], errors="coerce"))
-    return trials
+def _typed(trials: pd.DataFrame) -> pd.DataFrame:
+    """The trials with n_samples an int and wall_time a float."""
+    return trials.astype({"n_samples": int, "wall_time": float})
+
+
+def _episodes(trials: pd.DataFrame) -> pd.Series:
+    """Each trial's test episodes (params.n_test_episodes as a number; NaN where not recorded)."""
+    recorded = trials.get("params.n_test_episodes", pd.Series(index=trials.index, dtype=float))
+    return pd.to_numeric(recorded, errors="coerce")
+
+
+def _trial_seconds(source: pd.DataFrame, episodes: int | None) -> float:
+    """A job's seconds from its source trials: at `episodes` test episodes, `power.trial_cost` of the sources that
+    record their test time and episodes; else (no episodes planned, or none recorded) their median wall_time."""
+    if episodes is not None and "eval_time" in source:
+        ran = _episodes(source)
+        timed = ran.notna() & source["eval_time"].notna()
+        if timed.any():
+            return power.trial_cost(source[timed], ran[timed]).seconds(episodes)
+    return float(source["wall_time"].median())
 
 
 def _of(trials: pd.DataFrame, learner: str, n: int | None = None, human: str | None = None) -> pd.DataFrame:
@@ -152,7 +160,7 @@ def render(t: pd.DataFrame, scale: str) -> str:
     w = max([18, *map(len, t["sweep"])])
     lines = [f"cost of the {scale}-scale sweeps in the export (trial-hours = summed trials.csv wall_time / 3600; "
              "'new': not in an earlier sweep of the table; 'left-h': estimated trial-hours of the planned jobs "
-             "not done, from the mean wall_time of exported trials of the same learner and n_samples, "
+             "not done, from the median wall_time of exported trials of the same learner and n_samples, "
              "against the job's human first (the sweep's own, then any sweep's), then against any human; where "
              "the design sets n_test_episodes, the test episodes' time scaled to it linearly, likely high as "
              "they run batched; 'wall-min': summed wall minutes of its recorded commands, '>=' a lower bound "

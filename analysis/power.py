@@ -104,16 +104,19 @@ class TrialCost:
         return self.fixed + self.per_episode * episodes
 
 
-def trial_cost(trials: pd.DataFrame, episodes: int, deterministic: bool = False) -> TrialCost:
-    """An arm's trial cost from its pilot trials: the median eval_time (the test episodes) and the median wall_time
-    less that (the rest); medians, so that the first trials of a machine, which compile kernels, do not set it.
-    A pilot whose models came from the cache paid no training: where a new trial must train, the estimate is low;
-    a one-trial arm (the oracle) whose trial compiled its kernels makes it high."""
-    wall = float(trials["wall_time"].median()) if "wall_time" in trials else float("nan")  # unknown: no hours shown
-    test = float(trials["eval_time"].median()) if "eval_time" in trials else float("nan")
-    if np.isnan(test):  # no split recorded: all of it scales with the episodes
+def trial_cost(trials: pd.DataFrame, episodes: int | pd.Series, deterministic: bool = False) -> TrialCost:
+    """An arm's trial cost from its pilot trials (`episodes`: their test episodes, one number or one per trial): the
+    median eval_time per test episode and the median wall_time less the median eval_time (the rest); medians, so
+    that the first trials of a machine, which compile kernels, do not set it. A pilot whose models came from the
+    cache paid no training: where a new trial must train, the estimate is low; a one-trial arm (the oracle) whose
+    trial compiled its kernels makes it high. Linear in the episodes, which is likely high for more episodes than
+    the pilot's, since the planner runs a trial's test episodes as one batch (docs/statistics.md)."""
+    wall = trials["wall_time"].astype(float) if "wall_time" in trials else pd.Series(np.nan, index=trials.index)
+    test = trials["eval_time"].astype(float) if "eval_time" in trials else pd.Series(np.nan, index=trials.index)
+    if test.isna().all():  # no split recorded: all of it scales with the episodes (unknown wall: no hours shown)
         test = wall
-    return TrialCost(max(wall - test, 0.0), test / episodes, deterministic)
+    rest = max(float(wall.median()) - float(test.median()), 0.0)
+    return TrialCost(rest, float((test / episodes).median()), deterministic)
 
 
 def design_hours(a: TrialCost, b: TrialCost, seeds: int, episodes: int, pilot_seeds: int, pilot_episodes: int) -> float:

@@ -259,13 +259,14 @@ def test_the_cost_table_counts_a_trial_two_sweeps_share_once(tmp_path):
     assert pd.isna(t.loc["s0", "left_hours"])  # no mb_* trial anywhere to estimate their cost from
 
 
-def test_what_is_left_is_estimated_from_the_mean_cost_of_trials_of_the_same_learner_and_size():
+def test_what_is_left_is_estimated_from_the_median_cost_of_trials_of_the_same_learner_and_size():
     design = pd.DataFrame({"learner": ["tom"] * 4 + ["mb_i"] * 2, "n_samples": ["0", "0", "2000", "2000", "0", "0"]})
     done = pd.DataFrame({"learner": ["tom"], "n_samples": [0], "wall_time": [60.0]})
-    cost_of = pd.DataFrame({"learner": ["tom", "tom", "tom", "mb_i"], "n_samples": [0, 2000, 2000, 2000],
-                            "wall_time": [20.0, 300.0, 500.0, 900.0]})
-    # tom: 1 job left at n=0 at the sweep's own 60 s (not the pooled 40 s), 2 at 2000 at the pooled 400 s;
-    # mb_i has no n=0 trial anywhere: its mean over sizes, 900 s
+    cost_of = pd.DataFrame({"learner": ["tom", "tom", "tom", "tom", "mb_i"], "n_samples": [0, 2000, 2000, 2000, 2000],
+                            "wall_time": [20.0, 300.0, 400.0, 1500.0, 900.0]})
+    # tom: 1 job left at n=0 at the sweep's own 60 s (not the pooled 40 s), 2 at 2000 at the pooled median 400 s
+    # (the 1500 s trial that compiled its kernels does not set it); mb_i has no n=0 trial anywhere: its median
+    # over sizes, 900 s
     assert cost.left_hours(design, done, cost_of) == pytest.approx((60 + 2 * 400 + 2 * 900) / 3600)
     more_than_planned = pd.concat([done] * 3, ignore_index=True)  # 3 done of the 2 planned at n=0: none left there
     assert cost.left_hours(design, more_than_planned, cost_of) == pytest.approx((2 * 400 + 2 * 900) / 3600)
@@ -288,8 +289,8 @@ def test_a_design_that_names_its_human_is_estimated_from_that_humans_trials_wher
     design = pd.DataFrame({"learner": ["tom", "tom"], "n_samples": ["0", "0"], "human": ["myopic", "panicking"]})
     cost_of = pd.DataFrame({"learner": ["tom"] * 3, "n_samples": [0] * 3, "human": ["myopic", "default", "default"],
                             "wall_time": [300.0, 30.0, 60.0]})
-    # myopic's own 300 s; panicking has no trial: tom at n=0 against any human, 130 s
-    assert cost.left_hours(design, cost_of.iloc[:0], cost_of) == pytest.approx((300 + 130) / 3600)
+    # myopic's own 300 s; panicking has no trial: tom at n=0 against any human, the median 60 s
+    assert cost.left_hours(design, cost_of.iloc[:0], cost_of) == pytest.approx((300 + 60) / 3600)
     # a trial of the sweep's own against default prices neither job before the other sweeps' myopic one, and
     # panicking's before the other sweeps' trials against any human
     own = pd.DataFrame({"learner": ["tom"], "n_samples": [0], "human": ["default"], "wall_time": [1000.0]})

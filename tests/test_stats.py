@@ -203,6 +203,10 @@ def test_a_plan_beyond_the_search_bounds_is_found_with_larger_ones_and_costed_in
         "(no new trials)"
     unknown = power.trial_cost(pd.DataFrame({"wall_time": [100.0], "eval_time": [float("nan")]}), 50)
     assert (unknown.fixed, unknown.per_episode) == (0.0, 2.0)  # no split recorded: all of it scales with episodes
+    # pilots of different sizes (a follow-up's trials beside the 50-episode ones): per trial, then the median
+    mixed = power.trial_cost(pd.DataFrame({"wall_time": [70.0, 120.0, 130.0], "eval_time": [50.0, 100.0, 110.0]}),
+                             pd.Series([50, 500, 500]))
+    assert (mixed.fixed, mixed.per_episode) == (20.0, pytest.approx(0.22))  # 1.0, 0.2 and 0.22 s per episode
 
 
 def test_where_neither_more_seeds_nor_more_episodes_alone_suffice_the_cheapest_design_has_more_of_both():
