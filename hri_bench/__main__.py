@@ -122,7 +122,7 @@ def single_trial(resolved: dict[str, Any]) -> float:
         if FULL_ERROR:
             raise
         _fail(f"{name}: {type(e).__name__}: {_message(e)}", 1)
-    return _summary(shown_name, result.summary)
+    return _summary(shown_name, result.summary, bool(resolved.get("blind")))
 
 
 def sweep_trial(resolved: dict[str, Any]) -> float:
@@ -136,18 +136,19 @@ def sweep_trial(resolved: dict[str, Any]) -> float:
     track = resolved["tracking"]
     uri, experiment, parent = tracking.tracking_uri(track["uri"]), track["experiment"], track.get("parent_run")
     name, shown_name, key = _names(resolved)
+    blind = bool(resolved.get("blind"))
     if resolved.get("resume", True):
         done = tracking.find_finished(uri, experiment, key)
         if done is not None:
             tracking.note_trial(uri, parent, key, done.run_id)
             reward = done.metrics.get("test_reward", float("nan"))
-            print(f"{shown_name}: already finished in run {done.run_id}, skipped (test_reward {reward:.3f})")
+            print(f"{shown_name}: already finished in run {done.run_id}, skipped{_reward(reward, blind)}")
             return reward
         exported = exported_trials(resolved.get("resume_export")).get(key)
         if exported is not None:  # finished on another machine: its results are committed files
             tracking.note_exported(uri, parent, key, f"{exported.where}:{exported.run_id}")
-            print(f"{shown_name}: already finished (run {exported.run_id} in {exported.where}), skipped "
-                  f"(test_reward {exported.test_reward:.3f})")
+            print(f"{shown_name}: already finished (run {exported.run_id} in {exported.where}), skipped"
+                  f"{_reward(exported.test_reward, blind)}")
             return exported.test_reward
     try:
         with stop_on_signals(), tracking.trial_run(uri, experiment, shown_name, _tags(resolved, key), parent) as log:
@@ -161,7 +162,7 @@ def sweep_trial(resolved: dict[str, Any]) -> float:
         if SWEEP.launching:  # the trial ran in the launching process (one job at a time): the signal stops the sweep
             raise
         raise TrialStopped(f"{name}: {e}") from None  # a worker's: an Exception, which the launcher records
-    return _summary(shown_name, result.summary)
+    return _summary(shown_name, result.summary, blind)
 
 
 def _names(resolved: dict[str, Any]) -> tuple[str, str, str]:
@@ -174,10 +175,17 @@ def _names(resolved: dict[str, Any]) -> tuple[str, str, str]:
     return run_name(resolved), shown_name, trial_hash(resolved)
 
 
-def _summary(name: str, s: dict[str, float]) -> float:
-    print(f"{name}: test_reward {s['test_reward']:.3f} merge_front {s['merge_front_rate']:.2f} "
-          f"collisions {int(s['collisions'])} offroad {int(s['offroad'])} wall {s['wall_time']:.1f}s")
+def _summary(name: str, s: dict[str, float], blind: bool = False) -> float:
+    """Print a finished trial's line (`blind`: its wall time only) and return its test reward."""
+    outcome = "" if blind else (f" test_reward {s['test_reward']:.3f} merge_front {s['merge_front_rate']:.2f} "
+                                f"collisions {int(s['collisions'])} offroad {int(s['offroad'])}")
+    print(f"{name}:{outcome} wall {s['wall_time']:.1f}s")
     return s["test_reward"]
+
+
+def _reward(reward: float, blind: bool) -> str:
+    """A skipped trial's test reward for its line; nothing when `blind`."""
+    return "" if blind else f" (test_reward {reward:.3f})"
 
 
 def _hydra_line(e: BaseException) -> str:

@@ -18,7 +18,8 @@ from typing import Any
 
 from hri_bench.cache import spec_key
 
-NOT_RESULT_KEYS = frozenset({"tracking", "progress", "cache_dir", "torch_threads", "resume", "resume_export", "scale"})
+NOT_RESULT_KEYS = frozenset({"tracking", "progress", "blind", "cache_dir", "torch_threads", "resume", "resume_export",
+                             "scale"})
 EXPORT_TRIALS = "trials.csv"  # one row per finished trial of an exported sweep: results/<scale>/<sweep>/trials.csv
 DESIGN_KEY = "design"  # a sweep file's table of sizes per scale (already resolved into the trial's keys)
 

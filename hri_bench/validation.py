@@ -237,7 +237,7 @@ def rules(cfg: Mapping) -> list[tuple[str, Check]]:
     """Every rule, in order: a section is checked before the keys inside it."""
     top: list[tuple[str, Check]] = [
         ("seed", integer(0, SEED_MAX)), ("n_samples", integer(0)), ("n_test_episodes", integer(1)),
-        ("torch_threads", integer(1)), ("progress", boolean()), ("resume", boolean()),
+        ("torch_threads", integer(1)), ("progress", boolean()), ("blind", boolean()), ("resume", boolean()),
         ("cache_dir", optional(text())), ("resume_export", optional(text())),
         ("tracking", mapping()), ("tracking.uri", optional(text())), ("tracking.experiment", text()),
         ("tracking.plot_episodes", optional(integer(0))), ("tracking.parent_run", optional(text())),

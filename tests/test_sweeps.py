@@ -103,7 +103,9 @@ def test_the_simmods_seeds_follow_up_runs_nonisotropics_row_at_98_seeds_and_reus
         ("nonisotropic", "mb_i,tom", "2000", "range(98)")
     assert list(params).index("seed") < list(params).index("learner")  # a seed's two arms run next to each other
     same = ["human=nonisotropic", "learner=tom", "n_samples=2000", "seed=4", "scale=paper"]
-    assert trial_hash(composed("+sweep=simmods_seeds", *same)) == trial_hash(composed("+sweep=simmods", *same))
+    follow_up = composed("+sweep=simmods_seeds", *same)
+    assert follow_up["blind"] is True  # its lines show no results until the row is decided
+    assert trial_hash(follow_up) == trial_hash(composed("+sweep=simmods", *same))  # blind is not a setting
 
 
 def test_the_simmods_bounded_follow_up_runs_bounded_controls_first_row_at_78_seeds_and_329_episodes():
@@ -210,11 +212,14 @@ def test_a_sweep_continues_on_a_new_machine_from_the_committed_export(tmp_path, 
     exported = {h for _, _, h, _ in trials(old / "mlflow.db")}
 
     # The old machine is gone; the new one has the committed export and an empty store.
-    res = cli_here(*sweep, "seed=0,1,2", f"resume_export={results}", cwd=new, monkeypatch=monkeypatch, capfd=capfd)
+    # Blind, as a follow-up that is decided only once complete: its lines show no trial's results.
+    res = cli_here(*sweep, "seed=0,1,2", f"resume_export={results}", "blind=true", cwd=new, monkeypatch=monkeypatch,
+                   capfd=capfd)
     assert res.returncode == 0, res.stderr[-3000:]
     ran = trials(new / "mlflow.db")
     assert len(ran) == 1 and ran[0][2] not in exported  # only seed 2 ran
     assert res.stdout.count("skipped") == 2 and str(results) in res.stdout
+    assert "test_reward" not in res.stdout and re.search(r"seed=2.*: wall \d", res.stdout)
     assert "1 trials finished, 2 skipped (already finished)" in res.stderr
     assert parents(new / "mlflow.db")[-1][1] == "FINISHED"
 

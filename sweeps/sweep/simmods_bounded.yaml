@@ -11,6 +11,7 @@
 #   python -m hri_bench -m +sweep=simmods_bounded [scale=paper]
 defaults:
   - /scale: smoke
+blind: true   # its lines name each trial and its wall time, not its results: not looked at until complete
 design:
   smoke:
     n_test_episodes: "6"

@@ -9,6 +9,7 @@
 #   python -m hri_bench -m +sweep=simmods_seeds [scale=paper]
 defaults:
   - /scale: smoke
+blind: true   # its lines name each trial and its wall time, not its results: not looked at until complete
 design:
   smoke:
     n_samples: "50"
