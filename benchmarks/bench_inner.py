@@ -74,7 +74,7 @@ class NewtonLog:
     def install(self) -> None:
         inner = self._original = newton.newton_maximize
 
-        def traced(f, u0, tol=1e-8, max_iter=50, max_backtracks=30, armijo=1e-4, vgh=None):
+        def traced(f, u0, tol=1e-8, max_iter=50, max_backtracks=30, armijo=1e-4, vgh=None, **options):
             rows = torch.zeros(u0.shape[0], dtype=torch.long)
             calls = [0]
 
@@ -83,7 +83,7 @@ class NewtonLog:
                 rows[idx] += 1
                 return vgh(u, idx)
 
-            res = inner(f, u0, tol, max_iter, max_backtracks, armijo, counting if vgh is not None else None)
+            res = inner(f, u0, tol, max_iter, max_backtracks, armijo, counting if vgh is not None else None, **options)
             self.solves.append((calls[0], u0.shape[0]))
             self.per_row.append(rows)
             return res

@@ -76,6 +76,9 @@ def step_costs(scen, human, planners: dict[str, NestedPlanner], ref: str, batch:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--caps", type=int, nargs="+", default=[0, 1, 2, 3, 4, 6, 10, 50])
+    ap.add_argument("--screens", type=float, nargs="*", default=[],
+                    help="planner.extra_start_screen margins to measure at the config's cap (an extra start stops "
+                         "once its predicted robot reward trails the first start's by more)")
     ap.add_argument("--batch", type=int, default=50, help="situations B of the cost part (50: a 50-episode trial)")
     ap.add_argument("--steps", type=int, default=3)
     ap.add_argument("--warmup-steps", type=int, default=2)
@@ -93,6 +96,7 @@ def main(argv: list[str] | None = None) -> None:
     ref_name = f"cap {default_cap}"
     planners = {"single": NestedPlanner(scen, replace(cfg, starts=cfg.starts[:1]))}
     planners |= {f"cap {c}": NestedPlanner(scen, replace(cfg, extra_start_max_iter=c)) for c in caps}
+    planners |= {f"screen {m:g}": NestedPlanner(scen, replace(cfg, extra_start_screen=m)) for m in args.screens}
     lines = [f"torch {torch.__version__} threads={torch.get_num_threads()} {machine.describe()} "
              f"loadavg={os.getloadavg()[0]:.2f} starts={list(cfg.starts)} config cap (extra_start_max_iter)={default_cap}"]
     with kernels.compiled(True):
@@ -100,7 +104,7 @@ def main(argv: list[str] | None = None) -> None:
         quality: dict[str, dict] = {}
         if args.episodes > 0:
             measures = {}
-            for name in (f"cap {c}" for c in caps):
+            for name in [f"cap {c}" for c in caps] + [f"screen {m:g}" for m in args.screens]:
                 m, cpu = bi.episodes_under(scen, human, planners[name], human.true_model(), args.episodes)
                 measures[name] = m
                 quality[name] = {"cpu_s": cpu, "test_reward": float(m["reward"].mean()),
@@ -113,23 +117,24 @@ def main(argv: list[str] | None = None) -> None:
     single = cost["single"]
     lines.append(f"\n1. Cost at B={args.batch}, {args.steps} plan steps after {args.warmup_steps} warm-up steps "
                  f"(CPU the least of 2 runs), relative to a single start:")
-    lines.append(f"   {'planner':<10}{'CPU s':>8}{'x single':>10}{'row-calls':>11}{'x single':>10}{'outer ev':>10}")
+    lines.append(f"   {'planner':<12}{'CPU s':>8}{'x single':>10}{'row-calls':>11}{'x single':>10}{'outer ev':>10}")
     for name, c in cost.items():
-        lines.append(f"   {name:<10}{c['cpu_s']:8.3f}{c['cpu_s'] / single['cpu_s']:10.2f}{c['row_calls']:11d}"
+        lines.append(f"   {name:<12}{c['cpu_s']:8.3f}{c['cpu_s'] / single['cpu_s']:10.2f}{c['row_calls']:11d}"
                      f"{c['row_calls'] / single['row_calls']:10.2f}{c['evaluations']:10d}")
     if quality:
         lines.append(f"\n2. The oracle on the first {args.episodes} test episodes, paired by episode against the config's "
                      f"cap ({default_cap}):")
-        lines.append(f"   {'planner':<10}{'CPU s':>8}{'reward':>10}{'merge front':>13}{'diff mean':>11}{'max |diff|':>11}"
+        lines.append(f"   {'planner':<12}{'CPU s':>8}{'reward':>10}{'merge front':>13}{'diff mean':>11}{'max |diff|':>11}"
                      f"{'> 1e-3':>8}{'flips':>7}")
         for name, q in quality.items():
-            lines.append(f"   {name:<10}{q['cpu_s']:8.1f}{q['test_reward']:10.4f}{q['merge_front_rate']:13.3f}"
+            lines.append(f"   {name:<12}{q['cpu_s']:8.1f}{q['test_reward']:10.4f}{q['merge_front_rate']:13.3f}"
                          f"{q['reward_diff_mean']:+11.3f}{q['reward_diff_max_abs']:11.2f}{q['episodes_differing_1e-3']:8d}"
                          f"{q['merge_front_flips']:7d}")
     text = "\n".join(lines) + "\n"
     print(text, end="")
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    record = {"batch": args.batch, "config_cap": default_cap, "caps": caps, "cost": cost, "quality": quality}
+    record = {"batch": args.batch, "config_cap": default_cap, "caps": caps, "screens": args.screens, "cost": cost,
+              "quality": quality}
     args.out.write_text(json.dumps(record, indent=1) + "\n")
     args.out.with_suffix(".txt").write_text(text)
 

@@ -21,6 +21,11 @@ from hri_bench.cache import spec_key
 NOT_RESULT_KEYS = frozenset({"tracking", "progress", "blind", "cache_dir", "torch_threads", "resume", "resume_export",
                              "scale"})
 EXPORT_TRIALS = "trials.csv"  # one row per finished trial of an exported sweep: results/<scale>/<sweep>/trials.csv
+# Keys added to a config group after trials were recorded, each at the value that behaves as before the key
+# existed: there it is left out of the trial hash and of every cache key (settings.planner_config), so adding it
+# keeps every finished trial (store and export) and every cached dataset and model valid. A new key whose default
+# changes nothing belongs here; one whose default changes results does not (its trials are new).
+HASH_NEUTRAL: dict[str, dict[str, Any]] = {"planner": {"extra_start_screen": None}}
 DESIGN_KEY = "design"  # a sweep file's table of sizes per scale (already resolved into the trial's keys)
 
 
@@ -29,9 +34,16 @@ def trial_config(resolved: Mapping[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in resolved.items() if k != DESIGN_KEY}
 
 
+def hashed(group: str, section: Mapping[str, Any]) -> dict[str, Any]:
+    """A config group's section without the keys at their hash-neutral value (HASH_NEUTRAL)."""
+    neutral = HASH_NEUTRAL.get(group, {})
+    return {k: v for k, v in section.items() if not (k in neutral and v == neutral[k])}
+
+
 def trial_hash(cfg: Mapping[str, Any]) -> str:
     """16-hex hash of the result-determining part of a resolved trial config (key order does not matter)."""
-    keep = {k: v for k, v in trial_config(cfg).items() if k not in NOT_RESULT_KEYS}
+    keep = {k: hashed(k, v) if isinstance(v, Mapping) else v
+            for k, v in trial_config(cfg).items() if k not in NOT_RESULT_KEYS}
     if keep.get("train_human") is None:
         keep["train_human"] = keep.get("human")
     return spec_key(keep)

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from hri_bench.planning.nested import PlannerConfig
+from hri_bench.resume import hashed
 from hri_bench.validation import known_keys, validate
 
 
@@ -74,7 +75,7 @@ class TrialSettings:
     plot_episodes: int
     scenario: dict[str, Any]        # the scenario section (Scenario.from_config checks what it means)
     planner: PlannerConfig
-    planner_config: dict[str, Any]  # the planner section as composed (what caches hash)
+    planner_config: dict[str, Any]  # the planner section as composed, less hash-neutral keys (what caches hash)
     human: HumanSettings            # the human the robot is tested against
     train_human: HumanSettings | None  # transfer: the human the learner's data come from (None: `human`)
     data: DataSettings
@@ -100,6 +101,6 @@ class TrialSettings:
             torch_threads=int(cfg["torch_threads"]), progress=bool(cfg.get("progress")),
             cache_dir=None if cache_dir is None else Path(cache_dir), plot_episodes=0 if plot is None else int(plot),
             scenario=_plain(cfg["scenario"]), planner=planner_settings(cfg["planner"]),
-            planner_config=_plain(cfg["planner"]), human=HumanSettings.from_config(cfg["human"]),
+            planner_config=hashed("planner", _plain(cfg["planner"])), human=HumanSettings.from_config(cfg["human"]),
             train_human=HumanSettings.from_config(cfg["train_human"]) if cfg.get("train_human") else None,
             data=DataSettings.from_config(cfg["data"]), learner=_plain(cfg["learner"]))

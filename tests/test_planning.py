@@ -195,6 +195,22 @@ def test_lbfgs_with_exact_preconditioner_solves_in_one_iteration():
     torch.testing.assert_close(res.x, x_star, rtol=0, atol=1e-10)
 
 
+def test_lbfgs_stops_the_members_a_prune_rule_rejects_and_lets_the_others_converge():
+    """`prune` (the planner's screen of its extra starts) is asked after every iteration; a member it rejects
+    keeps its last iterate and stops, as if capped there."""
+    A, b, fg, x_star = quadratic()
+    asked = []
+
+    def prune(f, active):
+        asked.append(active.tolist())
+        return active != 1
+
+    res = lbfgs_minimize(fg, torch.zeros_like(b), gtol=1e-6, ftol=0.0, max_iter=200, prune=prune)
+    assert asked[0] == [0, 1] and all(a == [0] for a in asked[1:])  # member 1 went once, then never again
+    assert res.iterations[1] == 1 and not res.converged[1] and res.converged[0]
+    torch.testing.assert_close(res.x[0], x_star[0], rtol=0, atol=1e-5)
+
+
 def test_ascent_direction_for_definite_and_indefinite_hessians():
     """d = (-H)^-1 g where -H is positive definite; otherwise still g . d > 0 (eigenvalues reflected)."""
     g = torch.Generator().manual_seed(1)
@@ -271,14 +287,41 @@ def test_planning_is_deterministic(scenario, human, make_planner):
     assert a.evaluations == b.evaluations
 
 
+def test_screening_the_extra_start_stops_it_where_it_trails_and_a_wide_margin_changes_nothing(scenario, human,
+                                                                                                  make_planner):
+    """planner.extra_start_screen: the steer-left start stops once its predicted robot reward trails the warm
+    start's by more than the margin. A margin nothing trails by plans exactly as no screen; with margin 0 the
+    robot, already merged in front of the human (in the human's lane, 0.3 ahead), stops steering left sooner
+    and plans as before."""
+    from hri_bench.world.scenario import Situation
+
+    sit = scenario.sample_starts(1, torch.Generator().manual_seed(0))  # the human one lane right of the robot
+    x_R = sit.x_R.clone()
+    x_R[:, 0], x_R[:, 1] = sit.x_H[:, 0], sit.x_H[:, 1] + 0.3  # (x, y, v, heading): the human's lane, ahead
+    sit = Situation(x_R, sit.x_H, sit.trucks)
+    base = dict(starts=("warm", "left"), outer_max_iter=6, extra_start_max_iter=4)
+    plain = make_planner(**base).plan(sit, human.true_model())
+    wide = make_planner(**base, extra_start_screen=1e9).plan(sit, human.true_model())
+    for name in ("u_R", "value", "start"):
+        assert torch.equal(getattr(plain, name), getattr(wide, name)), name
+    tight = make_planner(**base, extra_start_screen=0.0).plan(sit, human.true_model())
+    assert tight.evaluations < plain.evaluations
+    assert torch.equal(tight.start, plain.start)
+    torch.testing.assert_close(tight.u_R, plain.u_R, rtol=0, atol=1e-6)
+
+
 @pytest.mark.parametrize("overrides, message", [
     ({"horizon": 0}, "horizon"),
     ({"horizon": -3}, "horizon"),
     ({"starts": ("warm", "sideways")}, "sideways"),
     ({"starts": ()}, "starts"),
+    ({"extra_start_screen": -0.5}, "extra_start_screen"),
+    ({"extra_start_screen": float("nan")}, "extra_start_screen"),
+    ({"extra_start_screen": "far"}, "extra_start_screen"),
 ])
 def test_planner_config_rejects_invalid_values(planner_cfg, overrides, message):
-    """A horizon < 1 or an unknown start plan is a ValueError naming the culprit."""
+    """A horizon < 1, an unknown start plan or a screen margin that is not a number >= 0 is a ValueError naming
+    the culprit."""
     with pytest.raises(ValueError, match=message):
         PlannerConfig(**{**planner_cfg, **overrides})
 

@@ -50,3 +50,38 @@ def test_settings_do_not_share_the_callers_config():
 def test_a_bad_value_is_a_config_error_naming_its_key(override, key):
     with pytest.raises(ConfigError, match=key):
         TrialSettings.from_config(composed(override))
+
+
+def test_a_planner_key_added_at_its_neutral_value_changes_no_trial_hash_or_cache_key():
+    """planner.extra_start_screen came after the paper-scale trials: at null (resume.HASH_NEUTRAL) it is left out
+    of the trial hash and of the planner section the caches hash, so every finished trial and cached model
+    stays valid; any other value is a new trial."""
+    import copy
+
+    from hri_bench.resume import trial_hash
+
+    cfg = composed("learner=tom", "n_samples=100")
+    assert cfg["planner"]["extra_start_screen"] is None
+    older = copy.deepcopy(cfg)
+    del older["planner"]["extra_start_screen"]  # the config as it was before the key existed
+    assert trial_hash(cfg) == trial_hash(older)
+    assert TrialSettings.from_config(cfg).planner_config == TrialSettings.from_config(older).planner_config
+    screened = copy.deepcopy(cfg)
+    screened["planner"]["extra_start_screen"] = 0.1
+    assert trial_hash(screened) != trial_hash(cfg)
+    assert TrialSettings.from_config(screened).planner_config["extra_start_screen"] == 0.1
+
+
+def test_a_committed_paper_trial_keeps_its_hash():
+    """The hash a sweep composes today for a trial of the committed export is the one recorded there, so resume
+    reuses it (a config key added without a neutral value would break this)."""
+    import pandas as pd
+    from helpers import ROOT
+
+    from hri_bench.resume import trial_hash
+
+    trials = pd.read_csv(ROOT / "results/paper/simmods/trials.csv")
+    row = trials.query("learner == 'tom' and human == 'nonisotropic' and n_samples == 2000 and seed == 4").iloc[0]
+    cfg = composed("+sweep=simmods", "human=nonisotropic", "learner=tom", "n_samples=2000", "seed=4", "scale=paper",
+                   "planner.compile=true")  # as the study ran (the suite runs eager)
+    assert trial_hash(cfg) == row["trial_hash"]

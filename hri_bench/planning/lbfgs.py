@@ -81,6 +81,7 @@ def lbfgs_minimize(
     precondition: torch.Tensor | None = None,
     curvature: Curvature | None = None,
     search_width: int = 4,
+    prune: Callable[[torch.Tensor, torch.Tensor], torch.Tensor] | None = None,
 ) -> LBFGSResult:
     """Minimise fg's function for every row of x0 (B, n).
 
@@ -93,6 +94,9 @@ def lbfgs_minimize(
     `curvature(x, idx, aux)`, if given, returns such an M (b, n, n) at the current iterates (aux: fg's
     aux there) and is called every iteration (a variable-metric preconditioner: the curvature pairs then
     only correct what M misses).
+    `prune(f, active)`, if given, is asked after every iteration which of the members still searching go on
+    (a bool per member of `active`, f every member's current value): a caller that compares members (the
+    planner's start plans of one situation) can stop the ones that cannot win.
     """
     B, n = x0.shape
     x = x0.detach().clone()
@@ -176,4 +180,6 @@ def lbfgs_minimize(
         converged[active[gnorm[active] < gtol]] = True
         converged[active[accepted & small_gain]] = True
         active = active[~stop]
+        if prune is not None and active.numel():
+            active = active[prune(f, active)]
     return LBFGSResult(x, f, gnorm, converged, iters, evaluations, aux)

@@ -39,6 +39,7 @@ class PlannerConfig:
     inner_max_iter: int = 50
     starts: tuple[str, ...] = ("warm", "left")
     extra_start_max_iter: int | None = None  # iteration cap of every start but the first (None: outer_max_iter)
+    extra_start_screen: float | None = None  # an extra start stops once it trails the first by this (None: never)
     steer_rate: float = 0.5
     brake_accel: float = -1.0
     compile: bool = False  # hot kernels compiled ahead of time or eager: trial.build_setup switches planning.kernels
@@ -52,6 +53,10 @@ class PlannerConfig:
         for name in ("outer_max_iter", "inner_max_iter", "memory"):
             if getattr(self, name) < 1:
                 raise ValueError(f"planner.{name} must be >= 1, got {getattr(self, name)}")
+        screen = self.extra_start_screen
+        if screen is not None and (isinstance(screen, bool) or not isinstance(screen, int | float)
+                                   or not math.isfinite(screen) or screen < 0):
+            raise ValueError(f"planner.extra_start_screen must be a number >= 0 or null, got {self.extra_start_screen}")
         if self.extra_start_max_iter is not None and self.extra_start_max_iter < 0:
             raise ValueError(f"planner.extra_start_max_iter must be >= 0 or null, got {self.extra_start_max_iter}")
         for name in ("steer_rate", "brake_accel", "outer_ftol"):
@@ -135,9 +140,18 @@ class NestedPlanner:
         c = self.cfg
         extra = c.outer_max_iter if c.extra_start_max_iter is None else c.extra_start_max_iter
         caps = torch.tensor([c.outer_max_iter] + [extra] * (K - 1)).repeat(B)  # member-major rows
+        prune = None
+        if c.extra_start_screen is not None and K > 1:
+            margin = c.extra_start_screen
+
+            def prune(f: torch.Tensor, active: torch.Tensor) -> torch.Tensor:
+                """Extra starts go on while their -R_R is within `margin` of their situation's first start's."""
+                first = f[active - active % K]
+                return (active % K == 0) | (f[active] <= first + margin)
+
         res = lbfgs_minimize(
             fg, x0, gtol=c.outer_gtol, ftol=c.outer_ftol, max_iter=caps, memory=c.memory,
-            initial_step=c.initial_step, curvature=curvature,
+            initial_step=c.initial_step, curvature=curvature, prune=prune,
         )
         value = (-res.f).view(B, K)
         best = value.argmax(dim=1)
