@@ -8,11 +8,15 @@ starts first and drop the dominated ones"), this measures, one torch thread, com
 1. Cost: CPU per plan step relative to a single start (``starts=[warm]``) on the receding-horizon states of
    benchmarks/bench_planner.py (B = ``--batch`` situations, ``--warmup-steps`` steps, then ``--steps`` timed
    steps; CPU the least of 2 runs), and the same ratio in Newton row-calls (a count, independent of the load).
-2. Quality: the oracle (the default human's true model) on the first ``--episodes`` test episodes with each cap,
-   paired by episode against the config's cap: test reward, merges in front, episodes whose reward differs by
-   more than 1e-3 and episodes whose merge outcome flips.
+For each margin in ``--screens`` (``planner.extra_start_screen``: an extra start stops once its predicted robot
+reward trails the first start's by more), the same at the config's cap; the caps are measured unscreened.
+
+2. Quality: the oracle (the default human's true model) on the first ``--episodes`` test episodes with each cap
+   and margin, paired by episode against the config's cap, unscreened (the paper-scale study's planner): test
+   reward, merges in front, episodes whose reward differs by more than 1e-3 and episodes whose merge outcome flips.
 
     python benchmarks/bench_starts.py --kernel-cache .hri_cache/kernels   # -> benchmarks/results/starts.{txt,json}
+    python benchmarks/bench_starts.py --caps 4 --screens 0 0.3 1 3 --out benchmarks/results/starts_screen.json
 """
 
 from __future__ import annotations
@@ -76,7 +80,7 @@ def step_costs(scen, human, planners: dict[str, NestedPlanner], ref: str, batch:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--caps", type=int, nargs="+", default=[0, 1, 2, 3, 4, 6, 10, 50])
-    ap.add_argument("--screens", type=float, nargs="*", default=[],
+    ap.add_argument("--screens", type=float, nargs="*", default=[0.3, 1.0, 3.0],
                     help="planner.extra_start_screen margins to measure at the config's cap (an extra start stops "
                          "once its predicted robot reward trails the first start's by more)")
     ap.add_argument("--batch", type=int, default=50, help="situations B of the cost part (50: a 50-episode trial)")
@@ -95,7 +99,8 @@ def main(argv: list[str] | None = None) -> None:
     caps = sorted(set(args.caps) | {default_cap})
     ref_name = f"cap {default_cap}"
     planners = {"single": NestedPlanner(scen, replace(cfg, starts=cfg.starts[:1]))}
-    planners |= {f"cap {c}": NestedPlanner(scen, replace(cfg, extra_start_max_iter=c)) for c in caps}
+    planners |= {f"cap {c}": NestedPlanner(scen, replace(cfg, extra_start_max_iter=c, extra_start_screen=None))
+                 for c in caps}  # unscreened, the paper-scale study's planner at the config's cap
     planners |= {f"screen {m:g}": NestedPlanner(scen, replace(cfg, extra_start_screen=m)) for m in args.screens}
     lines = [f"torch {torch.__version__} threads={torch.get_num_threads()} {machine.describe()} "
              f"loadavg={os.getloadavg()[0]:.2f} starts={list(cfg.starts)} config cap (extra_start_max_iter)={default_cap}"]
@@ -123,7 +128,7 @@ def main(argv: list[str] | None = None) -> None:
                      f"{c['row_calls'] / single['row_calls']:10.2f}{c['evaluations']:10d}")
     if quality:
         lines.append(f"\n2. The oracle on the first {args.episodes} test episodes, paired by episode against the config's "
-                     f"cap ({default_cap}):")
+                     f"cap ({default_cap}), unscreened:")
         lines.append(f"   {'planner':<12}{'CPU s':>8}{'reward':>10}{'merge front':>13}{'diff mean':>11}{'max |diff|':>11}"
                      f"{'> 1e-3':>8}{'flips':>7}")
         for name, q in quality.items():

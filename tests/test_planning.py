@@ -300,7 +300,7 @@ def test_screening_the_extra_start_stops_it_where_it_trails_and_a_wide_margin_ch
     x_R[:, 0], x_R[:, 1] = sit.x_H[:, 0], sit.x_H[:, 1] + 0.3  # (x, y, v, heading): the human's lane, ahead
     sit = Situation(x_R, sit.x_H, sit.trucks)
     base = dict(starts=("warm", "left"), outer_max_iter=6, extra_start_max_iter=4)
-    plain = make_planner(**base).plan(sit, human.true_model())
+    plain = make_planner(**base, extra_start_screen=None).plan(sit, human.true_model())
     wide = make_planner(**base, extra_start_screen=1e9).plan(sit, human.true_model())
     for name in ("u_R", "value", "start"):
         assert torch.equal(getattr(plain, name), getattr(wide, name)), name

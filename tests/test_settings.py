@@ -53,23 +53,25 @@ def test_a_bad_value_is_a_config_error_naming_its_key(override, key):
 
 
 def test_a_planner_key_added_at_its_neutral_value_changes_no_trial_hash_or_cache_key():
-    """planner.extra_start_screen came after the paper-scale trials: at null (resume.HASH_NEUTRAL) it is left out
-    of the trial hash and of the planner section the caches hash, so every finished trial and cached model
-    stays valid; any other value is a new trial."""
+    """planner.extra_start_screen came after the paper-scale trials, which pin it at null (sweeps/scale/paper.yaml):
+    at null (resume.HASH_NEUTRAL) it is left out of the trial hash and of the planner section the caches hash, so
+    every finished trial and cached model stays valid; any other value, the default 1.0 included, is a new trial."""
     import copy
 
     from hri_bench.resume import trial_hash
 
-    cfg = composed("learner=tom", "n_samples=100")
+    cfg = composed("+sweep=s0", "scale=paper", "learner=tom", "n_samples=100", "seed=0")
     assert cfg["planner"]["extra_start_screen"] is None
     older = copy.deepcopy(cfg)
     del older["planner"]["extra_start_screen"]  # the config as it was before the key existed
     assert trial_hash(cfg) == trial_hash(older)
     assert TrialSettings.from_config(cfg).planner_config == TrialSettings.from_config(older).planner_config
+    default = composed("learner=tom", "n_samples=100", "seed=0")
+    assert default["planner"]["extra_start_screen"] == 1.0
     screened = copy.deepcopy(cfg)
-    screened["planner"]["extra_start_screen"] = 0.1
+    screened["planner"]["extra_start_screen"] = 1.0
     assert trial_hash(screened) != trial_hash(cfg)
-    assert TrialSettings.from_config(screened).planner_config["extra_start_screen"] == 0.1
+    assert TrialSettings.from_config(screened).planner_config["extra_start_screen"] == 1.0
 
 
 def test_a_committed_paper_trial_keeps_its_hash():

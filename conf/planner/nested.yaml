@@ -9,8 +9,10 @@ inner_tol: 1.0e-8        # Newton stops at max |d R_H / d u_H| < this: keeps the
 inner_max_iter: 50
 starts: [warm, left]     # multi-start: shifted previous plan and a steer-left plan, best kept (brake never won)
 extra_start_max_iter: 4  # L-BFGS iterations of every start but the first, per step (null: outer_max_iter); README "Planner speed"
-extra_start_screen: null # an extra start stops once its predicted robot reward trails the first start's by more than this
-                         # (null: never; benchmarks/bench_starts.py); at null it is left out of every hash (resume.HASH_NEUTRAL)
+extra_start_screen: 1.0  # an extra start stops once its predicted robot reward trails the first start's by more than
+                         # this: multi-start 1.4x a single start instead of 2.5x, the oracle's plans unchanged (README
+                         # "Planner speed", benchmarks/results/starts_screen.txt). null: never (the paper-scale study's
+                         # planner, sweeps/scale/paper.yaml); at null it is left out of every hash (resume.HASH_NEUTRAL)
 steer_rate: 0.5          # omega of the "left"/"right" start plans
 brake_accel: -1.0        # a of the "brake" start plan
 precondition: true       # variable-metric L-BFGS: initial inverse Hessian from the direct Hessian of R_R each iteration
