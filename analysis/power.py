@@ -116,7 +116,8 @@ def trial_cost(trials: pd.DataFrame, episodes: int | pd.Series, deterministic: b
     if test.isna().all():  # no split recorded: all of it scales with the episodes (unknown wall: no hours shown)
         test = wall
     rest = max(float(wall.median()) - float(test.median()), 0.0)
-    return TrialCost(rest, float((test / episodes).median()), deterministic)
+    per = test.to_numpy(dtype=float) / np.asarray(episodes, dtype=float)  # by position: any index on `episodes`
+    return TrialCost(rest, float(np.nanmedian(per)) if np.isfinite(per).any() else float("nan"), deterministic)
 
 
 def design_hours(a: TrialCost, b: TrialCost, seeds: int, episodes: int, pilot_seeds: int, pilot_episodes: int) -> float:

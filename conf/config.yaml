@@ -14,8 +14,8 @@ n_test_episodes: 50      # fixed test episodes (the harder subset), identical fo
 torch_threads: ${oc.decode:${oc.env:SLURM_CPUS_PER_TASK,1}}   # torch.set_num_threads, first thing in every job:
                          # a Slurm job's CPUs (cpus_per_task), else 1
 progress: false          # tqdm bars over collection, training and episode steps (single runs; sweeps print joblib's lines)
-blind: false             # true: a trial's printed line (run or skipped) has no results, only its wall time, so that a
-                         # follow-up decided only once complete is not looked at early; MLflow and the export keep them
+blind: false             # true: a trial's printed line (run or skipped) has no results (a run's: its wall time), so
+                         # that a follow-up decided only once complete is not looked at early; MLflow and the export keep them
 resume: true             # in a -m sweep, skip a trial whose hash (hri_bench/resume.py) matches a FINISHED run
 resume_export: ${oc.env:HRI_BENCH_RESULTS,results}   # ...or a trial of this committed export (<repo>/results/,
                          # analysis/export.py): a sweep continues on a new machine; null: the store only

@@ -310,6 +310,20 @@ def test_screening_the_extra_start_stops_it_where_it_trails_and_a_wide_margin_ch
     torch.testing.assert_close(tight.u_R, plain.u_R, rtol=0, atol=1e-6)
 
 
+def test_the_screen_compares_each_extra_start_with_its_own_situations_first_start():
+    """Rows are member-major (situation b, start k -> b*K + k): with K = 2, rows 0-1 are situation 0's and 2-3
+    situation 1's. f is -R_R (lower is better)."""
+    from hri_bench.planning.nested import screen
+
+    f = torch.tensor([5.0, 5.5, 1.0, 1.8], dtype=DTYPE)  # situation 1's extra start trails by 0.8
+    active = torch.arange(4)
+    assert screen(f, active, 2, margin=1.0).tolist() == [True, True, True, True]
+    assert screen(f, active, 2, margin=0.5).tolist() == [True, True, True, False]
+    assert screen(f, torch.tensor([1, 3]), 2, margin=0.6).tolist() == [True, False]  # first starts done: still read
+    f3 = torch.tensor([0.0, 2.0, -1.0, 9.0, 9.5, 8.0], dtype=DTYPE)  # K = 3: a start that leads always goes on
+    assert screen(f3, torch.arange(6), 3, margin=1.0).tolist() == [True, False, True, True, True, True]
+
+
 @pytest.mark.parametrize("overrides, message", [
     ({"horizon": 0}, "horizon"),
     ({"horizon": -3}, "horizon"),

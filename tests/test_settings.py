@@ -68,6 +68,7 @@ def test_a_planner_key_added_at_its_neutral_value_changes_no_trial_hash_or_cache
     assert TrialSettings.from_config(cfg).planner_config == TrialSettings.from_config(older).planner_config
     default = composed("learner=tom", "n_samples=100", "seed=0")
     assert default["planner"]["extra_start_screen"] == 1.0
+    assert composed("+sweep=s0")["planner"]["extra_start_screen"] is None  # smoke: one start, nothing to screen
     screened = copy.deepcopy(cfg)
     screened["planner"]["extra_start_screen"] = 1.0
     assert trial_hash(screened) != trial_hash(cfg)

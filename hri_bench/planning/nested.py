@@ -82,6 +82,13 @@ class PlanResult:
     warm_H: torch.Tensor  # (B, T, 2) the human's warm start at the next step, by the model (human_model.py)
 
 
+def screen(f: torch.Tensor, active: torch.Tensor, starts: int, margin: float) -> torch.Tensor:
+    """Which of the `active` rows of a member-major (situation b, start k -> row b*starts + k) batch go on: every
+    first start, and the extra starts whose -R_R (`f`) is within `margin` of their situation's first start's."""
+    first = f[active - active % starts]
+    return (active % starts == 0) | (f[active] <= first + margin)
+
+
 class NestedPlanner:
     """Plans the robot's next T controls for a batch of situations against any human model."""
 
@@ -142,12 +149,10 @@ class NestedPlanner:
         caps = torch.tensor([c.outer_max_iter] + [extra] * (K - 1)).repeat(B)  # member-major rows
         prune = None
         if c.extra_start_screen is not None and K > 1:
-            margin = c.extra_start_screen
+            margin = float(c.extra_start_screen)
 
             def prune(f: torch.Tensor, active: torch.Tensor) -> torch.Tensor:
-                """Extra starts go on while their -R_R is within `margin` of their situation's first start's."""
-                first = f[active - active % K]
-                return (active % K == 0) | (f[active] <= first + margin)
+                return screen(f, active, K, margin)
 
         res = lbfgs_minimize(
             fg, x0, gtol=c.outer_gtol, ftol=c.outer_ftol, max_iter=caps, memory=c.memory,
