@@ -109,7 +109,7 @@ def main(argv: list[str] | None = None) -> None:
         quality: dict[str, dict] = {}
         if args.episodes > 0:
             measures = {}
-            for name in [f"cap {c}" for c in caps] + [f"screen {m:g}" for m in args.screens]:
+            for name in (n for n in planners if n != "single"):  # every cap, then every margin
                 m, cpu = bi.episodes_under(scen, human, planners[name], human.true_model(), args.episodes)
                 measures[name] = m
                 quality[name] = {"cpu_s": cpu, "test_reward": float(m["reward"].mean()),

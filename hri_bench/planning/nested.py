@@ -9,6 +9,7 @@ method and is recorded with each run.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -147,13 +148,8 @@ class NestedPlanner:
         c = self.cfg
         extra = c.outer_max_iter if c.extra_start_max_iter is None else c.extra_start_max_iter
         caps = torch.tensor([c.outer_max_iter] + [extra] * (K - 1)).repeat(B)  # member-major rows
-        prune = None
-        if c.extra_start_screen is not None and K > 1:
-            margin = float(c.extra_start_screen)
-
-            def prune(f: torch.Tensor, active: torch.Tensor) -> torch.Tensor:
-                return screen(f, active, K, margin)
-
+        prune = None if c.extra_start_screen is None or K == 1 else \
+            functools.partial(screen, starts=K, margin=float(c.extra_start_screen))
         res = lbfgs_minimize(
             fg, x0, gtol=c.outer_gtol, ftol=c.outer_ftol, max_iter=caps, memory=c.memory,
             initial_step=c.initial_step, curvature=curvature, prune=prune,
