@@ -185,7 +185,9 @@ def _comparisons() -> list[Comparison]:
         Comparison("S", "(Finding 4 with a single warm start) MB-I improves with data", Arm("mb_i", M, sweep=one),
                    Arm("mb_i", 0, sweep=one)),
         Comparison("S", "(Finding 4 with a single warm start) MB-I gets up to the ToM performance",
-                   Arm("mb_i", M, sweep=one), Arm("tom", M, sweep=one), "equivalence"),
+                   Arm("mb_i", M, sweep=one), Arm("tom", M, sweep=one), "equivalence",
+                   # more of both: 53 seeds x 187 test episodes (sweeps/sweep/ablation_starts_mb_i.yaml)
+                   follow_up="ablation_starts_mb_i", follow_up_seeds=53, follow_up_episodes=187),
     ]
     # Off-policy data: ablation_offpolicy collects the off-policy data with the robot only behind or beside the
     # human (the paper's "mild influence"); s0's trials are the wide arm, and its n = 0 trials (no off-policy

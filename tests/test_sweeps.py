@@ -46,7 +46,7 @@ def members(db: Path, parent: str) -> dict[str, str]:
 
 def test_there_is_a_sweep_per_figure_per_ablation_and_per_powered_follow_up():
     assert SWEEPS == ["ablation_horizon", "ablation_horizon_episodes", "ablation_offpolicy", "ablation_starts",
-                      "ablation_starts_episodes", "aggressive",
+                      "ablation_starts_episodes", "ablation_starts_mb_i", "aggressive",
                       "s0", "s0_episodes",
                       "s0_ppo", "s0_unbounded", "simmods", "simmods_bounded", "simmods_seeds", "transfer",
                       "transfer_episodes"]
@@ -122,6 +122,22 @@ def test_the_simmods_bounded_follow_up_runs_bounded_controls_first_row_at_78_see
     [row] = [c for c in COMPARISONS if c.follow_up == "simmods_bounded"]  # decided there only at its full size
     assert (row.a.learner, row.b.learner, row.a.n_samples, row.a.human, row.follow_up_seeds, row.follow_up_episodes) \
         == ("tom", "mb_i", 0, "bounded_controls", 78, 329)
+
+
+def test_the_ablation_starts_mb_i_follow_up_runs_row_s_mb_i_against_tom_at_53_seeds_and_187_episodes():
+    params, _ = swept("ablation_starts_mb_i", "paper")
+    assert (params["human"], params["learner"], params["n_samples"], params["seed"], params["n_test_episodes"],
+            params["planner.starts"]) == ("default", "mb_i,tom", "2000", "range(53)", "187", "[warm]")
+    assert list(params).index("seed") < list(params).index("learner")  # a seed's two arms run next to each other
+    same = ["learner=mb_i", "n_samples=2000", "seed=4", "scale=paper", "planner.starts=[warm]"]
+    follow_up = composed("+sweep=ablation_starts_mb_i", *same, "n_test_episodes=50")
+    assert follow_up["blind"] is True
+    assert trial_hash(follow_up) == trial_hash(composed("+sweep=ablation_starts", *same))  # the pilot's trial at 50
+    from analysis.verdicts import COMPARISONS
+
+    [row] = [c for c in COMPARISONS if c.follow_up == "ablation_starts_mb_i"]  # decided there only at its full size
+    assert (row.a.learner, row.b.learner, row.a.sweep, row.kind, row.follow_up_seeds, row.follow_up_episodes) \
+        == ("mb_i", "tom", "ablation_starts", "equivalence", 53, 187)
 
 
 def test_every_follow_up_row_names_a_size_its_sweep_file_runs():
