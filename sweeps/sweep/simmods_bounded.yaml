@@ -7,7 +7,7 @@
 # 329 episodes make seeds 0-4 new trials too (the first 50 test starts are simmods'). Seed outermost, so that each
 # seed's two arms run next to each other and a stopped run leaves whole pairs but one; analysis/verdicts.py
 # decides the row from this sweep alone once it holds both arms at all 78 seeds (Comparison.follow_up_seeds), so a
-# partial run can be exported and continued without being looked at. Part-run (sweeps/README.md).
+# partial run can be exported and continued without being looked at. Complete (three commands, sweeps/README.md).
 #   python -m hri_bench -m +sweep=simmods_bounded [scale=paper]
 defaults:
   - /scale: smoke
