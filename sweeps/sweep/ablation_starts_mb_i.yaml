@@ -4,8 +4,8 @@
 # inconclusive at 5 seeds x 50 episodes, and neither more seeds alone nor more test episodes alone reach 80% power
 # within the power helper's bounds (`python -m analysis.power --scale paper`, the verdict table's last column); its
 # cheapest design with more of both is 53 seeds x 187 test episodes (~6.3 trial-hours by the helper, which ran
-# 0.62x high on simmods_bounded: an mb_i trial is mostly training, ~230 s of its ~260, which does not grow with the
-# test episodes). 187 episodes make seeds 0-4 new trials too (the first 50 test starts are ablation_starts'). Seed
+# 0.62x high on simmods_bounded: an mb_i trial is mostly fitting, collecting data and training, ~230 s of its ~260
+# at 50 episodes, which more test episodes do not grow). 187 episodes make seeds 0-4 new trials too (the first 50 test starts are ablation_starts'). Seed
 # outermost, so that each seed's two arms run next to each other and a stopped run leaves whole pairs but one;
 # analysis/verdicts.py decides the row from this sweep alone once it holds both arms at all 53 seeds
 # (Comparison.follow_up_seeds), so a partial run can be exported and continued without being looked at.
