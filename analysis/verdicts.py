@@ -81,6 +81,9 @@ class Comparison:
     # The seeds a follow-up with more seeds plans (its sweep file's design): until both arms hold that many, the
     # row stays as declared, so a follow-up still running is not looked at early.
     follow_up_seeds: int | None = None
+    # Arm b's follow-up sweep where it is not a's: an arm two rows share runs once, in one follow-up
+    # (row O's n = 0 baseline is Finding 3's, in s0_mb_off). None: the same sweep as a's.
+    follow_up_b: str | None = None
 
     def __post_init__(self) -> None:
         if self.follow_up_seeds and (self.a.deterministic or self.b.deterministic):
@@ -119,7 +122,9 @@ def _comparisons() -> list[Comparison]:
         Comparison("1", "ToM starts higher at 0 samples (every mb_* at n=0 is the same pre-trained network)",
                    Arm("tom", 0), Arm("mb_off", 0)),
         Comparison("2", "with off-policy data, ToM's reward improves", Arm("tom", M), Arm("tom", 0)),
-        Comparison("3", "MB-OFF fails to improve", Arm("mb_off", M), Arm("mb_off", 0), "equivalence"),
+        Comparison("3", "MB-OFF fails to improve", Arm("mb_off", M), Arm("mb_off", 0), "equivalence",
+                   # more of both: 254 seeds x 157 test episodes (sweeps/sweep/s0_mb_off.yaml)
+                   follow_up="s0_mb_off", follow_up_seeds=254, follow_up_episodes=157),
         Comparison("3", "MB-ON also fails to improve", Arm("mb_on", M), Arm("mb_on", 0), "equivalence"),
         Comparison("4", "MB-I improves with data", Arm("mb_i", M), Arm("mb_i", 0)),
         Comparison("4", "MB-I gets up to the ToM performance", Arm("mb_i", M), Arm("tom", M), "equivalence",
@@ -197,7 +202,11 @@ def _comparisons() -> list[Comparison]:
     mild = "ablation_offpolicy"
     c += [
         Comparison("O", "with mild off-policy data MB-OFF fails to improve (Finding 3)", Arm("mb_off", M, sweep=mild),
-                   Arm("mb_off", 0), "equivalence"),
+                   Arm("mb_off", 0), "equivalence",
+                   # more of both: the mild arm at 254 seeds x 157 test episodes (ablation_offpolicy_mb_off), paired
+                   # with Finding 3's follow-up's n = 0 trials
+                   follow_up="ablation_offpolicy_mb_off", follow_up_b="s0_mb_off", follow_up_seeds=254,
+                   follow_up_episodes=157),
         Comparison("O", "MB-OFF's improvement comes from the wide data", Arm("mb_off", M), Arm("mb_off", M, sweep=mild)),
         Comparison("O", "with mild off-policy data ToM improves (Finding 2)", Arm("tom", M, sweep=mild), Arm("tom", 0)),
     ]
@@ -289,14 +298,14 @@ class Results:
         return wide(long, measure)
 
     def followed_up(self, c: Comparison) -> Comparison:
-        """The comparison on its follow-up sweep where that sweep holds both arms at every seed the declared row
-        pairs (the seeds its two arms share) and at as many seeds as it plans (a follow-up still running is not
-        looked at early), else as declared."""
+        """The comparison on its follow-up sweep (arm b on `follow_up_b` where given) where the follow-up holds both
+        arms at every seed the declared row pairs (the seeds its two arms share) and at as many seeds as it plans
+        (a follow-up still running is not looked at early), else as declared."""
         if c.follow_up is None:
             return c
         size = () if c.follow_up_episodes is None else (("params.n_test_episodes", str(c.follow_up_episodes)),)
         moved = replace(c, a=replace(c.a, sweep=c.follow_up, where=c.a.where + size),
-                        b=replace(c.b, sweep=c.follow_up, where=c.b.where + size))
+                        b=replace(c.b, sweep=c.follow_up_b or c.follow_up, where=c.b.where + size))
         try:
             pilot = self._seeds(c.a) & self._seeds(c.b)
             held = self._seeds(moved.a) & self._seeds(moved.b)

@@ -392,6 +392,19 @@ def test_a_follow_up_with_more_seeds_decides_the_row_only_once_it_holds_every_pl
     assert data.paired(data.followed_up(row)).describe() == "12 x 20"
 
 
+def test_a_follow_up_can_pair_its_arm_with_an_arm_another_follow_up_runs_for_two_rows(tmp_path):
+    synthetic_export(tmp_path, {("tom", 0): -26.0, ("mb_off", 0): -26.5}, episodes=20)
+    row = verdicts.Comparison("x", "", verdicts.Arm("tom", 0), verdicts.Arm("mb_off", 0), follow_up="s0_tom",
+                              follow_up_b="s0_mb_off", follow_up_seeds=8)
+    synthetic_export(tmp_path, {("tom", 0): -26.0}, seeds=8, episodes=60, sweep="s0_tom")
+    assert verdicts.Results(tmp_path, "paper").followed_up(row) == row  # the shared arm's sweep is not exported yet
+    synthetic_export(tmp_path, {("mb_off", 0): -26.5}, seeds=8, episodes=60, sweep="s0_mb_off")
+    data = verdicts.Results(tmp_path, "paper")
+    moved = data.followed_up(row)
+    assert (moved.a.sweep, moved.b.sweep) == ("s0_tom", "s0_mb_off")
+    assert data.paired(moved).describe() == "8 x 60"
+
+
 def test_a_follow_up_that_runs_an_arm_at_two_sizes_is_read_at_the_rows_own_number_of_test_episodes(tmp_path):
     synthetic_export(tmp_path, {("tom", 0): -26.0, ("mb_off", 0): -26.5}, episodes=20)
     size = "params.n_test_episodes"

@@ -45,9 +45,10 @@ def members(db: Path, parent: str) -> dict[str, str]:
 # --- composition --------------------------------------------------------------------------------------------
 
 def test_there_is_a_sweep_per_figure_per_ablation_and_per_powered_follow_up():
-    assert SWEEPS == ["ablation_horizon", "ablation_horizon_episodes", "ablation_offpolicy", "ablation_starts",
+    assert SWEEPS == ["ablation_horizon", "ablation_horizon_episodes", "ablation_offpolicy", "ablation_offpolicy_mb_off",
+                      "ablation_starts",
                       "ablation_starts_episodes", "ablation_starts_mb_i", "aggressive",
-                      "s0", "s0_episodes",
+                      "s0", "s0_episodes", "s0_mb_off",
                       "s0_ppo", "s0_unbounded", "simmods", "simmods_bounded", "simmods_seeds", "transfer",
                       "transfer_episodes"]
 
@@ -140,14 +141,42 @@ def test_the_ablation_starts_mb_i_follow_up_runs_row_s_mb_i_against_tom_at_53_se
         == ("mb_i", "tom", "ablation_starts", "equivalence", 53, 187)
 
 
+def test_finding_3s_mb_off_follow_up_and_row_os_share_the_n_0_arm_at_254_seeds_and_157_episodes():
+    wide, _ = swept("s0_mb_off", "paper")
+    mild, _ = swept("ablation_offpolicy_mb_off", "paper")
+    assert (wide["learner"], wide["n_samples"], wide["seed"], wide["n_test_episodes"], wide["human"]) \
+        == ("mb_off", "2000,0", "range(254)", "157", "default")
+    assert (mild["learner"], mild["n_samples"], mild["seed"], mild["n_test_episodes"]) \
+        == ("mb_off", "2000", "range(254)", "157")  # the mild arm only: its n = 0 baseline is s0_mb_off's
+    assert mild["data.off_policy.relative_y"] == swept("ablation_offpolicy", "paper")[0]["data.off_policy.relative_y"]
+    for params in (wide, mild):
+        assert list(params).index("seed") < list(params).index("learner")  # a seed's arms run next to each other
+    same = ["learner=mb_off", "n_samples=2000", "seed=4", "scale=paper", "n_test_episodes=50"]
+    follow_up = composed("+sweep=s0_mb_off", *same)
+    assert follow_up["blind"] is True
+    assert trial_hash(follow_up) == trial_hash(composed("+sweep=s0", *same))  # the pilot's trial at 50 episodes
+    mild_cfg = composed("+sweep=ablation_offpolicy_mb_off", *same, "data.off_policy.relative_y=[-0.3,0.0]")
+    assert trial_hash(mild_cfg) == trial_hash(composed("+sweep=ablation_offpolicy", *same,
+                                                       "data.off_policy.relative_y=[-0.3,0.0]"))
+    from analysis.verdicts import COMPARISONS
+
+    [f3] = [c for c in COMPARISONS if c.follow_up == "s0_mb_off"]
+    [o] = [c for c in COMPARISONS if c.follow_up == "ablation_offpolicy_mb_off"]
+    assert (f3.finding, f3.kind, f3.a.sweep, f3.follow_up_seeds, f3.follow_up_episodes) \
+        == ("3", "equivalence", "s0", 254, 157)
+    assert (o.finding, o.a.sweep, o.b.sweep, o.follow_up_b) == ("O", "ablation_offpolicy", "s0", "s0_mb_off")
+    assert (o.follow_up_seeds, o.follow_up_episodes) == (f3.follow_up_seeds, f3.follow_up_episodes)
+    assert o.b == f3.b  # the same arm: mb_off n = 0 on s0's seeds
+
+
 def test_every_follow_up_row_names_a_size_its_sweep_file_runs():
     from analysis.verdicts import COMPARISONS
 
     followed = [c for c in COMPARISONS if c.follow_up]
     assert len(followed) >= 6
-    for c in followed:
-        params, _ = swept(c.follow_up, "paper")
-        text = (ROOT / "sweeps" / "sweep" / f"{c.follow_up}.yaml").read_text()
+    for c, sweep in [(row, s) for row in followed for s in {row.follow_up, row.follow_up_b or row.follow_up}]:
+        params, _ = swept(sweep, "paper")
+        text = (ROOT / "sweeps" / "sweep" / f"{sweep}.yaml").read_text()
         if c.follow_up_seeds:  # its design runs exactly that many seeds
             assert params["seed"] == f"range({c.follow_up_seeds})", c.label
         if c.follow_up_episodes:  # its design, or one of its commands, runs that many test episodes
