@@ -35,9 +35,12 @@ ROOT = Path(__file__).resolve().parents[1]
 TRIALS = {  # name -> (overrides, target CPU-s or None), run in this order (the oracle's cold run compiles first)
     "oracle-50": (["learner=oracle", "n_test_episodes=50"], 30.0),
     "mb_i-2000": (["learner=mb_i", "n_samples=2000", "n_test_episodes=4"], 180.0),
+    # no target: the paper-scale study's commonest black-box trial, mostly planning through the network
+    "mb_off-2000": (["learner=mb_off", "n_samples=2000", "n_test_episodes=50"], None),
 }
 # An untimed small run before a warm trial compiles the kernels the oracle's runs did not need (the network's).
-PRIME = {"mb_i-2000": ["learner=mb_i", "n_samples=50", "n_test_episodes=1"]}
+PRIME = {"mb_i-2000": ["learner=mb_i", "n_samples=50", "n_test_episodes=1"],
+         "mb_off-2000": ["learner=mb_off", "n_samples=50", "n_test_episodes=1"]}
 LINE = re.compile(r"test_reward (?P<reward>-?[\d.]+) merge_front (?P<front>[\d.]+) collisions (?P<coll>\d+)")
 
 

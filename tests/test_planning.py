@@ -10,7 +10,7 @@ import torch
 from hri_bench.planning.best_response import BestResponse
 from hri_bench.planning.hessians import value_grad_hessian
 from hri_bench.planning.human_model import PlanContext
-from hri_bench.planning.lbfgs import lbfgs_minimize
+from hri_bench.planning.lbfgs import _two_loop, lbfgs_minimize
 from hri_bench.planning.nested import PlannerConfig
 from hri_bench.planning.newton import ascent_direction, newton_maximize
 from hri_bench.world.dynamics import DTYPE
@@ -193,6 +193,29 @@ def test_lbfgs_with_exact_preconditioner_solves_in_one_iteration():
     assert res.converged.all()
     assert res.iterations.tolist() == [1, 1]
     torch.testing.assert_close(res.x, x_star, rtol=0, atol=1e-10)
+
+
+@pytest.mark.parametrize("preconditioned", [False, True])
+def test_the_two_loop_recursion_skips_empty_memory_slots_without_changing_a_bit(preconditioned):
+    """Slots no row holds a pair in (the oldest ones early in a solve, all of them after a reset, which leaves old
+    pairs behind) add exact zeros: skipping them gives the same direction to the last bit."""
+    gen = torch.Generator().manual_seed(0)
+    b, m, n = 6, 10, 10
+    S = torch.randn(b, m, n, generator=gen, dtype=torch.float64)
+    Y = torch.randn(b, m, n, generator=gen, dtype=torch.float64) + 3.0 * S  # positive curvature pairs
+    g = torch.randn(b, n, generator=gen, dtype=torch.float64)
+    valid = torch.zeros(b, m, dtype=torch.bool)
+    valid[0, 7:] = True  # three iterations in
+    valid[1, 9:] = True
+    valid[2, 4:] = True
+    valid[3, [5, 8, 9]] = True  # a pair rejected between them
+    # rows 4 and 5: reset, their old pairs still in S and Y
+    a = torch.randn(b, n, n, generator=gen, dtype=torch.float64)
+    chol = torch.linalg.cholesky(a @ a.transpose(-1, -2) + n * torch.eye(n, dtype=torch.float64)) if preconditioned \
+        else None
+    assert torch.equal(_two_loop(g, S, Y, valid, chol), _two_loop(g, S, Y, valid, chol, skip_empty=False))
+    none = torch.zeros_like(valid)
+    assert torch.equal(_two_loop(g, S, Y, none, chol), _two_loop(g, S, Y, none, chol, skip_empty=False))
 
 
 def test_lbfgs_stops_the_members_a_prune_rule_rejects_and_lets_the_others_converge():

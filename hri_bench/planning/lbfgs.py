@@ -37,18 +37,22 @@ class LBFGSResult:
 
 
 def _two_loop(g: torch.Tensor, S: torch.Tensor, Y: torch.Tensor, valid: torch.Tensor,
-              chol: torch.Tensor | None) -> torch.Tensor:
+              chol: torch.Tensor | None, skip_empty: bool = True) -> torch.Tensor:
     """H^-1 g by the L-BFGS two-loop recursion; S, Y (b, m, n) oldest first, valid (b, m).
 
     The initial inverse Hessian is M^-1 from the Cholesky factor `chol` (b, n, n) of a preconditioner M,
-    or the usual scaled identity where chol is None.
+    or the usual scaled identity where chol is None. A slot no row holds a pair in is skipped: its terms are
+    exact zeros (rho = 0, and S, Y stay finite), so skipping it changes no number, and in the first iterations
+    of a solve (pairs fill the memory from its newest end) most slots are empty (`skip_empty=False` runs every
+    slot: the reference the tests and benchmarks/bench_two_loop.py compare with).
     """
     sy = (S * Y).sum(-1)
     rho = torch.where(valid, 1.0 / torch.where(valid, sy, torch.ones_like(sy)), torch.zeros_like(sy))
     q = g.clone()
-    m = S.shape[1]
+    # the slots some row holds a pair in, oldest first
+    used = torch.nonzero(valid.any(0)).flatten().tolist() if skip_empty else list(range(S.shape[1]))
     alpha = torch.zeros_like(sy)
-    for j in range(m - 1, -1, -1):
+    for j in reversed(used):
         alpha[:, j] = rho[:, j] * (S[:, j] * q).sum(-1)
         q = q - alpha[:, j, None] * Y[:, j]
     if chol is not None:
@@ -57,7 +61,7 @@ def _two_loop(g: torch.Tensor, S: torch.Tensor, Y: torch.Tensor, valid: torch.Te
         yy = (Y[:, -1] * Y[:, -1]).sum(-1)
         gamma = torch.where(valid[:, -1], sy[:, -1] / yy.clamp(min=1e-300), torch.ones_like(yy))
         r = gamma[:, None] * q
-    for j in range(m):
+    for j in used:
         beta = rho[:, j] * (Y[:, j] * r).sum(-1)
         r = r + S[:, j] * (alpha[:, j] - beta)[:, None]
     return r
