@@ -9,7 +9,7 @@
 # outermost, so that each seed's two arms run next to each other and a stopped run leaves whole pairs but one;
 # analysis/verdicts.py decides the row from this sweep alone once it holds both arms at all 53 seeds
 # (Comparison.follow_up_seeds), so a partial run can be exported and continued without being looked at.
-# Part-run (sweeps/README.md).
+# Complete: 106 trials, 5.67 trial-hours over two commands (sweeps/README.md).
 #   python -m hri_bench -m +sweep=ablation_starts_mb_i [scale=paper]
 defaults:
   - /scale: smoke
