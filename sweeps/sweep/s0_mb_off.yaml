@@ -10,6 +10,7 @@
 # outermost, so that each seed's arms run next to each other and a stopped run leaves whole pairs but one;
 # analysis/verdicts.py decides the rows from the follow-ups alone once they hold both arms at all 254 seeds
 # (Comparison.follow_up_seeds), so a partial run can be exported and continued without being looked at.
+# Part-run (sweeps/README.md).
 #   python -m hri_bench -m +sweep=s0_mb_off [scale=paper]
 defaults:
   - /scale: smoke
