@@ -118,13 +118,15 @@ TRANSFER_SAME = ("blindspot_protective", "lane_prediction")  # paper: both retai
 def _comparisons() -> list[Comparison]:
     """The paper's findings (docs/RESULTS.md) as comparisons, in the order of the table."""
     M = "max"
+    # Finding 3's mb_off row and row O's first share their n = 0 arm, run once in s0_mb_off: one size for both
+    mb_off_size = {"follow_up_seeds": 254, "follow_up_episodes": 157}
     c = [
         Comparison("1", "ToM starts higher at 0 samples (every mb_* at n=0 is the same pre-trained network)",
                    Arm("tom", 0), Arm("mb_off", 0)),
         Comparison("2", "with off-policy data, ToM's reward improves", Arm("tom", M), Arm("tom", 0)),
         Comparison("3", "MB-OFF fails to improve", Arm("mb_off", M), Arm("mb_off", 0), "equivalence",
                    # more of both: 254 seeds x 157 test episodes (sweeps/sweep/s0_mb_off.yaml)
-                   follow_up="s0_mb_off", follow_up_seeds=254, follow_up_episodes=157),
+                   follow_up="s0_mb_off", **mb_off_size),
         Comparison("3", "MB-ON also fails to improve", Arm("mb_on", M), Arm("mb_on", 0), "equivalence"),
         Comparison("4", "MB-I improves with data", Arm("mb_i", M), Arm("mb_i", 0)),
         Comparison("4", "MB-I gets up to the ToM performance", Arm("mb_i", M), Arm("tom", M), "equivalence",
@@ -205,8 +207,7 @@ def _comparisons() -> list[Comparison]:
                    Arm("mb_off", 0), "equivalence",
                    # more of both: the mild arm at 254 seeds x 157 test episodes (ablation_offpolicy_mb_off), paired
                    # with Finding 3's follow-up's n = 0 trials
-                   follow_up="ablation_offpolicy_mb_off", follow_up_b="s0_mb_off", follow_up_seeds=254,
-                   follow_up_episodes=157),
+                   follow_up="ablation_offpolicy_mb_off", follow_up_b="s0_mb_off", **mb_off_size),
         Comparison("O", "MB-OFF's improvement comes from the wide data", Arm("mb_off", M), Arm("mb_off", M, sweep=mild)),
         Comparison("O", "with mild off-policy data ToM improves (Finding 2)", Arm("tom", M, sweep=mild), Arm("tom", 0)),
     ]

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import time
 from pathlib import Path
 
@@ -46,7 +47,7 @@ def main(argv: list[str] | None = None) -> None:
                 for _ in range(args.calls):
                     _two_loop(g, S, Y, valid, chol, skip_empty=skip)
                 times[side].append((time.process_time() - t0) / args.calls * 1e6)
-        med = {k: sorted(v)[len(v) // 2] for k, v in times.items()}
+        med = {k: statistics.median(v) for k, v in times.items()}
         rows.append({"pairs_held": held, "us_every_slot": med["every slot"], "us_skip_empty": med["skip empty"],
                      "ratio": med["skip empty"] / med["every slot"], "bit_equal": same, "runs_us": times})
     lines = [f"{machine.describe()}  torch {torch.__version__}  threads=1  rows={b} memory={m} n={n} "
