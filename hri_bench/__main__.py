@@ -143,13 +143,13 @@ def sweep_trial(resolved: dict[str, Any]) -> float:
             tracking.note_trial(uri, parent, key, done.run_id)
             reward = done.metrics.get("test_reward", float("nan"))
             print(f"{shown_name}: already finished in run {done.run_id}, skipped{_reward(reward, blind)}")
-            return reward
+            return _returned(reward, blind)
         exported = exported_trials(resolved.get("resume_export")).get(key)
         if exported is not None:  # finished on another machine: its results are committed files
             tracking.note_exported(uri, parent, key, f"{exported.where}:{exported.run_id}")
             print(f"{shown_name}: already finished (run {exported.run_id} in {exported.where}), skipped"
                   f"{_reward(exported.test_reward, blind)}")
-            return exported.test_reward
+            return _returned(exported.test_reward, blind)
     try:
         with stop_on_signals(), tracking.trial_run(uri, experiment, shown_name, _tags(resolved, key), parent) as log:
             tracking.note_trial(uri, parent, key, log.run_id)
@@ -176,11 +176,17 @@ def _names(resolved: dict[str, Any]) -> tuple[str, str, str]:
 
 
 def _summary(name: str, s: dict[str, float], blind: bool = False) -> float:
-    """Print a finished trial's line (`blind`: its wall time only) and return its test reward."""
+    """Print a finished trial's line (`blind`: its wall time only) and return its test reward (`_returned`)."""
     outcome = "" if blind else (f" test_reward {s['test_reward']:.3f} merge_front {s['merge_front_rate']:.2f} "
                                 f"collisions {int(s['collisions'])} offroad {int(s['offroad'])}")
     print(f"{name}:{outcome} wall {s['wall_time']:.1f}s")
-    return s["test_reward"]
+    return _returned(s["test_reward"], blind)
+
+
+def _returned(reward: float, blind: bool) -> float:
+    """What a trial returns to Hydra's launcher: its test reward, NaN when `blind` (the submitit launcher keeps
+    each job's return value in a result pickle beside its logs, where a blind follow-up must not show it)."""
+    return float("nan") if blind else reward
 
 
 def _reward(reward: float, blind: bool) -> str:

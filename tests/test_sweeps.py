@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import math
 import os
 import re
 import signal
@@ -243,6 +244,17 @@ def test_a_killed_sweep_resumes_without_rerunning_finished_trials(tmp_path, monk
     rerun = [run for run, _, _, p in trials(db) if p == parent]
     assert len(rerun) == 4 - len(done)
     assert f"{4 - len(done)} trials finished, {len(done)} skipped" in res.stderr
+
+
+def test_a_blind_trial_shows_its_wall_time_only_and_returns_no_result_to_the_launcher(capsys):
+    from hri_bench.__main__ import _summary
+
+    s = {"test_reward": -23.5, "merge_front_rate": 0.8, "collisions": 0.0, "offroad": 0.0, "wall_time": 12.0}
+    assert _summary("tom | default", s) == -23.5
+    assert "test_reward -23.500 merge_front 0.80" in capsys.readouterr().out
+    # a launcher may keep the return value on disk (submitit: a result pickle beside the job's logs)
+    assert math.isnan(_summary("tom | default", s, blind=True))
+    assert capsys.readouterr().out == "tom | default: wall 12.0s\n"
 
 
 @pytest.mark.e2e
