@@ -14,10 +14,9 @@ it), the planned jobs not done yet times the median wall_time of exported trials
 the order of `left_hours`, else the learner's median over all sizes (medians, as the power helper's: the first
 trials of a machine compile kernels, and later ones do not); '?' where no trial of the learner exists (the
 total then shows the known part as a lower bound, '>='). Where the design sets n_test_episodes, the test
-episodes' time is scaled to it linearly (`power.trial_cost`, the power helper's own estimate); the planner runs
-a trial's test episodes as one batch, so their time grows less than that (tom at n = 2000, the export's medians:
-eval_time 86 s for 287 episodes, 219 s for 1522 with one start, against ~59 and ~20 s for 50), and such an
-estimate is likely high. A guide for planning, not a measurement.
+episodes' time is scaled to it along the measured curve of the learner's planner (`power.trial_cost` with
+`power.curve_of`, the power helper's own estimate; benchmarks/results/episode_cost.txt): the planner runs a trial's
+test episodes as one batch, so their time grows less than linearly. A guide for planning, not a measurement.
 "wall-min" sums the wall minutes of the sweep's parent runs (one per command) recorded in sweep.json's `runs`;
 '>=' where some of its trials ran under a parent the export has no record of (exported before the record
 existed, or still running), '-' where none is recorded.
@@ -61,9 +60,8 @@ def left_hours(planned_jobs: pd.DataFrame, done: pd.DataFrame, cost_of: pd.DataF
     sweep's own (`done`) against that human, else all exported ones (`cost_of`) against it, else the sweep's own,
     else all exported ones, against any human; else `cost_of`'s trials of the learner. A trial's cost is the
     sources' median wall_time; where the design sets n_test_episodes, `power.trial_cost` of the sources that record
-    eval_time and params.n_test_episodes at the planned episodes (linear in them: likely high, since the planner
-    batches a trial's test episodes). NaN if some missing job's learner has no trial at all, or the design does not
-    sweep learner and n_samples."""
+    eval_time and params.n_test_episodes at the planned episodes (along the learner's `power.curve_of`). NaN if
+    some missing job's learner has no trial at all, or the design does not sweep learner and n_samples."""
     if not {"learner", "n_samples"} <= set(planned_jobs):
         return float("nan")
     done, cost_of = _typed(done), _typed(cost_of)
@@ -108,7 +106,8 @@ def _trial_seconds(source: pd.DataFrame, episodes: int | None) -> float:
         ran = _episodes(source)
         timed = ran.notna() & source["eval_time"].notna()
         if timed.any():
-            return power.trial_cost(source[timed], ran[timed]).seconds(episodes)
+            growth = power.curve_of(str(source["learner"].iloc[0]))
+            return power.trial_cost(source[timed], ran[timed], growth=growth).seconds(episodes)
     return float(source["wall_time"].median())
 
 

@@ -16,13 +16,16 @@ them against simulated verdicts).
     python -m analysis.power --max-seeds 5000 --max-episodes 50000   # beyond one machine's reach: a cluster's plan
 
 Each plan is given with its estimated cost in trial-hours (`Cost`): what the new trials would take at the pilot
-trials' median wall time, the test episodes' part of it scaled to the plan's episodes. Where neither more seeds
-alone nor more episodes alone reach the power, `cheapest` searches designs with more of both.
+trials' median wall time, the test episodes' part of it scaled to the plan's episodes along the measured curve of
+the arm's planner (`EpisodeCurve`, a power law fitted to benchmarks/results/episode_cost.json): the planner runs a
+trial's test episodes as one batch, so their time grows less than linearly. Where neither more seeds alone nor
+more episodes alone reach the power, `cheapest` searches designs with more of both.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,6 +39,10 @@ from analysis.stats import ALPHA, MARGIN, Components, components
 POWER = 0.8
 MAX_SEEDS = 200
 MAX_EPISODES = 2000
+EPISODE_COST = Path(__file__).resolve().parent.parent / "benchmarks" / "results" / "episode_cost.json"
+# The planner whose measured curve prices each learner's test episodes (the black boxes all plan through the
+# network); a learner not named here (ppo: its policy's rollouts) scales linearly.
+CURVE_OF = {"oracle": "oracle", "tom": "tom", "mb_off": "mb_off", "mb_on": "mb_off", "mb_i": "mb_off", "mb_n": "mb_off"}
 
 
 def default_effect(kind: str, margin: float) -> float:
@@ -93,31 +100,80 @@ def episodes_needed(comp: Components, seeds: int, kind: str, margin: float = MAR
 
 
 @dataclass(frozen=True)
+class EpisodeCurve:
+    """A trial's test-episode seconds as a function of its episodes E, in "episodes at the 50-episode rate":
+    50 (E / 50)^exponent, so that a 50-episode pilot's seconds per episode times curve(E) prices E episodes.
+    The exponent is fitted to a planner's measured test CPU (`fit_exponent`); 1 is linear."""
+
+    exponent: float
+
+    def __post_init__(self) -> None:
+        if not 0 < self.exponent <= 2:
+            raise ValueError(f"an episode curve's exponent must be in (0, 2], got {self.exponent!r}")
+
+    def __call__(self, e: float) -> float:
+        return 50.0 * (float(e) / 50.0) ** self.exponent
+
+
+def fit_exponent(seconds: dict[float, float], from_episodes: float = 50.0) -> float:
+    """The least-squares slope of log seconds on log episodes over measured points {episodes: test seconds} at
+    E >= `from_episodes` (the pilots' 50, from where follow-ups are priced) with positive seconds; a power law
+    smooths the trials' CPU noise of a few seconds."""
+    pts = [(float(e), float(t)) for e, t in seconds.items() if float(e) >= from_episodes and float(t) > 0]
+    if len(pts) < 2:
+        raise ValueError(f"fitting an episode curve needs two points at E >= {from_episodes:g} with positive "
+                         f"seconds, got {seconds}")
+    x, y = np.log([e for e, _ in pts]), np.log([t for _, t in pts])
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def episode_curves(path: Path | None = None) -> dict[str, EpisodeCurve]:
+    """Each planner's curve, fitted to its measured test CPU (`path`, default benchmarks/results/episode_cost.json:
+    its `test_cpu_s`); {} without the file."""
+    path = EPISODE_COST if path is None else path
+    if not Path(path).is_file():
+        return {}
+    measured = json.loads(Path(path).read_text())["test_cpu_s"]
+    return {name: EpisodeCurve(fit_exponent(pts)) for name, pts in measured.items()}
+
+
+def curve_of(learner: str, curves: dict[str, EpisodeCurve] | None = None) -> EpisodeCurve | None:
+    """The curve that prices `learner`'s test episodes (None: linear)."""
+    curves = episode_curves() if curves is None else curves
+    return curves.get(CURVE_OF.get(learner, ""))
+
+
+@dataclass(frozen=True)
 class TrialCost:
-    """One arm's trial, from its pilot: seconds spent outside the test episodes, and per test episode."""
+    """One arm's trial, from its pilot: seconds spent outside the test episodes, and per test episode (at the
+    50-episode rate where `growth` is given, which then prices E episodes as per_episode * growth(E))."""
 
     fixed: float
     per_episode: float
     deterministic: bool = False  # one trial stands for every seed (the oracle)
+    growth: EpisodeCurve | None = None  # None: linear in the episodes
 
     def seconds(self, episodes: int) -> float:
-        return self.fixed + self.per_episode * episodes
+        return self.fixed + self.per_episode * (episodes if self.growth is None else self.growth(episodes))
 
 
-def trial_cost(trials: pd.DataFrame, episodes: int | pd.Series, deterministic: bool = False) -> TrialCost:
+def trial_cost(trials: pd.DataFrame, episodes: int | pd.Series, deterministic: bool = False,
+               growth: EpisodeCurve | None = None) -> TrialCost:
     """An arm's trial cost from its pilot trials (`episodes`: their test episodes, one number or one per trial): the
-    median eval_time per test episode and the median wall_time less the median eval_time (the rest); medians, so
+    median eval_time per test episode and the median of wall_time less eval_time (the rest); medians, so
     that the first trials of a machine, which compile kernels, do not set it. A pilot whose models came from the
     cache paid no training: where a new trial must train, the estimate is low; a one-trial arm (the oracle) whose
-    trial compiled its kernels makes it high. Linear in the episodes, which is likely high for more episodes than
-    the pilot's, since the planner runs a trial's test episodes as one batch (docs/statistics.md)."""
+    trial compiled its kernels makes it high. With `growth` (`curve_of` the arm's learner) each trial's test time
+    is brought to the 50-episode rate along it, so pilots of different sizes agree; without, it is linear."""
     wall = trials["wall_time"].astype(float) if "wall_time" in trials else pd.Series(np.nan, index=trials.index)
     test = trials["eval_time"].astype(float) if "eval_time" in trials else pd.Series(np.nan, index=trials.index)
     if test.isna().all():  # no split recorded: all of it scales with the episodes (unknown wall: no hours shown)
         test = wall
-    rest = max(float(wall.median()) - float(test.median()), 0.0)
-    per = test.to_numpy(dtype=float) / np.asarray(episodes, dtype=float)  # by position: any index on `episodes`
-    return TrialCost(rest, float(np.nanmedian(per)) if np.isfinite(per).any() else float("nan"), deterministic)
+    rest = max(float(np.nanmedian((wall - test).to_numpy(dtype=float))) if (wall - test).notna().any() else 0.0, 0.0)
+    ran = np.broadcast_to(np.asarray(episodes, dtype=float), (len(trials),))  # by position: any index on `episodes`
+    scale = ran if growth is None else np.array([growth(e) for e in ran])
+    per = test.to_numpy(dtype=float) / scale
+    return TrialCost(rest, float(np.nanmedian(per)) if np.isfinite(per).any() else float("nan"), deterministic, growth)
 
 
 def design_hours(a: TrialCost, b: TrialCost, seeds: int, episodes: int, pilot_seeds: int, pilot_episodes: int) -> float:
@@ -253,7 +309,8 @@ def advise_on(data, c, paired, margin: float = MARGIN, effect: float | None = No
               target: float = POWER, max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES) -> str | None:
     """`advise` for a verdict row: comparison `c` of `data` (verdicts.Results), paired as `paired`, its arms'
     trial costs from their pilot trials (what verdicts.evaluate and main both print)."""
-    a, b = (trial_cost(data.trials(arm), paired.episodes, arm.deterministic) for arm in (c.a, c.b))
+    a, b = (trial_cost(data.trials(arm), paired.episodes, arm.deterministic, curve_of(arm.learner))
+            for arm in (c.a, c.b))
     return advise(components(paired), max(paired.n_seeds), paired.episodes, c.kind, a, b, margin, effect, alpha,
                   target, paired.seedless, max_seeds, max_episodes)
 

@@ -16,7 +16,7 @@ from helpers import cli
 from omegaconf import OmegaConf
 
 from analysis import __main__ as analysis_cli
-from analysis import cost, export, verdicts
+from analysis import cost, export, power, verdicts
 from analysis.runs import COLUMNS, SweepRuns, load_sweep, load_sweep_parents, with_episode_rewards
 from hri_bench.resume import exported_trials
 
@@ -273,7 +273,9 @@ def test_what_is_left_is_estimated_from_the_median_cost_of_trials_of_the_same_le
     assert np.isnan(cost.left_hours(design.assign(learner="mb_n"), done.iloc[:0], cost_of))  # nothing to go by
 
 
-def test_a_design_with_more_test_episodes_is_estimated_with_each_trials_test_part_scaled_to_them():
+def test_a_design_with_more_test_episodes_is_estimated_with_each_trials_test_part_scaled_to_them(tmp_path,
+                                                                                                 monkeypatch):
+    monkeypatch.setattr(power, "EPISODE_COST", tmp_path / "none.json")  # no measured curve: linear in the episodes
     design = pd.DataFrame({"learner": ["tom"] * 3, "n_samples": ["0"] * 3, "n_test_episodes": ["50", "500", "500"]})
     cost_of = pd.DataFrame({"learner": ["tom", "tom"], "n_samples": [0, 0], "wall_time": [70.0, 90.0],
                             "eval_time": [50.0, 70.0], "params.n_test_episodes": ["50", "50"]})
@@ -283,6 +285,11 @@ def test_a_design_with_more_test_episodes_is_estimated_with_each_trials_test_par
     # prices the other two: 25 s at 50 episodes, 70 s at 500
     own = cost_of.iloc[:1].assign(**{"params.n_test_episodes": "500"})
     assert cost.left_hours(design, own, cost_of) == pytest.approx((25 + 70) / 3600)
+    # tom's planner measured at 30 s for 50 test episodes and 150 s for 500: 500 cost 5x 50, not 10x
+    curves = tmp_path / "episode_cost.json"
+    curves.write_text('{"test_cpu_s": {"tom": {"50": 30.0, "500": 150.0}}}')
+    monkeypatch.setattr(power, "EPISODE_COST", curves)
+    assert cost.left_hours(design, cost_of.iloc[:0], cost_of) == pytest.approx((80 + 2 * (20 + 5 * 60)) / 3600)
 
 
 def test_a_design_that_names_its_human_is_estimated_from_that_humans_trials_where_there_are_some():

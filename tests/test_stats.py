@@ -207,6 +207,39 @@ def test_a_plan_beyond_the_search_bounds_is_found_with_larger_ones_and_costed_in
     mixed = power.trial_cost(pd.DataFrame({"wall_time": [70.0, 120.0, 130.0], "eval_time": [50.0, 100.0, 110.0]}),
                              pd.Series([50, 500, 500]))
     assert (mixed.fixed, mixed.per_episode) == (20.0, pytest.approx(0.22))  # 1.0, 0.2 and 0.22 s per episode
+    # the rest is each trial's own wall less test time (80, 10, 20 s): not the median wall less the median test time
+    apart = power.trial_cost(pd.DataFrame({"wall_time": [100.0, 110.0, 300.0], "eval_time": [20.0, 100.0, 280.0]}),
+                             pd.Series([50, 500, 500]))
+    assert apart.fixed == 20.0
+
+
+def test_more_test_episodes_are_priced_along_the_measured_curve_of_the_arms_planner():
+    # measured test seconds that grow as E^0.8: 4x the episodes cost 4^0.8 = 3.03x the time
+    measured = {e: 0.5 * e ** 0.8 for e in (50, 100, 200, 400, 800)}
+    curve = power.EpisodeCurve(power.fit_exponent({1: 99.0, 25: 99.0, **measured}))  # fitted from E = 50 up
+    assert curve.exponent == pytest.approx(0.8)
+    assert (curve(50), curve(200)) == (50.0, pytest.approx(50 * 4 ** 0.8))  # episodes at the 50-episode rate
+    tom = power.trial_cost(pd.DataFrame({"wall_time": [100.0], "eval_time": [80.0]}), 50, growth=curve)
+    assert tom.seconds(200) == pytest.approx(20.0 + 1.6 * 50 * 4 ** 0.8)  # 262 s; linear would say 340
+    assert power.TrialCost(20.0, 1.6).seconds(200) == pytest.approx(340.0)
+    # pilots of different sizes agree once each is brought to the 50-episode rate: 80 s at 50, 80 * 4^0.8 at 200
+    mixed = power.trial_cost(pd.DataFrame({"wall_time": [100.0, 20.0 + 80 * 4 ** 0.8], "eval_time": [80.0, 80 * 4 ** 0.8]}),
+                             pd.Series([50, 200]), growth=curve)
+    assert (mixed.fixed, mixed.per_episode) == (pytest.approx(20.0), pytest.approx(1.6))
+    with pytest.raises(ValueError, match="two points at E >= 50"):
+        power.fit_exponent({1: 10.0, 25: 15.0, 50: 20.0})
+
+
+def test_the_episode_curves_are_fitted_to_the_benchmarks_measurements_and_cover_every_planning_learner(tmp_path):
+    path = tmp_path / "episode_cost.json"
+    path.write_text('{"test_cpu_s": {"tom": {"50": 20.0, "200": 40.0}}}')  # 4x the episodes, 2x the time
+    curves = power.episode_curves(path)
+    assert curves["tom"].exponent == pytest.approx(0.5)
+    assert power.curve_of("tom", curves) is curves["tom"] and power.curve_of("mb_i", curves) is None
+    assert power.episode_curves(tmp_path / "missing.json") == {}  # without the file: linear
+    committed = power.episode_curves()  # benchmarks/results/episode_cost.json
+    assert set(power.CURVE_OF.values()) <= set(committed)
+    assert power.curve_of("ppo", committed) is None  # a policy's rollouts: linear
 
 
 def test_where_neither_more_seeds_nor_more_episodes_alone_suffice_the_cheapest_design_has_more_of_both():
