@@ -169,7 +169,8 @@ def trial_cost(trials: pd.DataFrame, episodes: int | pd.Series, deterministic: b
     test = trials["eval_time"].astype(float) if "eval_time" in trials else pd.Series(np.nan, index=trials.index)
     if test.isna().all():  # no split recorded: all of it scales with the episodes (unknown wall: no hours shown)
         test = wall
-    rest = max(float(np.nanmedian((wall - test).to_numpy(dtype=float))) if (wall - test).notna().any() else 0.0, 0.0)
+    gaps = (wall - test).dropna()  # each trial's time outside its test episodes
+    rest = max(float(gaps.median()), 0.0) if len(gaps) else 0.0
     ran = np.broadcast_to(np.asarray(episodes, dtype=float), (len(trials),))  # by position: any index on `episodes`
     scale = ran if growth is None else np.array([growth(e) for e in ran])
     per = test.to_numpy(dtype=float) / scale
