@@ -98,10 +98,26 @@ def test_the_cpu_part_of_a_key_is_remembered_so_a_warm_process_does_not_import_i
     probe = ("import sys; from pathlib import Path; from hri_bench.planning import kernel_files; "
              f"print(kernel_files.machine(Path({str(tmp_path)!r})), 'torch._inductor' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT, check=True).stdout
-    assert out.split() == [isa, "False"]
+    assert out.strip().rsplit(" ", 1) == [isa, "False"]  # the ISA may be several words
     memo.write_text("\x00 half a line")
     monkeypatch.setattr(kernel_files, "_ISA", {})
     assert kernel_files.machine(tmp_path) == isa == memo.read_text().strip()
+
+
+def test_an_isa_of_several_words_is_remembered_too(tmp_path, monkeypatch):
+    """Inductor names a CPU with VNNI "avx512 avx512_vnni": a memo of words separated by spaces is read back as it
+    is, not taken for a damaged one and asked again (which would import torch._inductor in every process)."""
+    monkeypatch.setattr(kernel_files, "_ISA", {})
+    memo = tmp_path / f"isa-{kernel_files._fingerprint()}.txt"
+    memo.write_text(f"{platform.machine()}-avx512 avx512_vnni\n")
+    assert kernel_files.machine(tmp_path) == f"{platform.machine()}-avx512 avx512_vnni"
+    from torch._inductor import cpu_vec_isa
+
+    isa = f"{platform.machine()}-{cpu_vec_isa.pick_vec_isa()}"
+    for damaged in ("avx512 avx512_vnni", f"{platform.machine()}-avx512  avx512_vnni", f"{platform.machine()}-avx512 \x00"):
+        memo.write_text(damaged + "\n")
+        monkeypatch.setattr(kernel_files, "_ISA", {})
+        assert kernel_files.machine(tmp_path) == isa == memo.read_text().strip()  # asked again, and rewritten
 
 
 @pytest.mark.parametrize("name", sorted(p.stem for p in (ROOT / "conf" / "human").glob("*.yaml")))

@@ -25,7 +25,8 @@ import torch
 log = logging.getLogger(__name__)
 
 _ISA: dict[Path, str] = {}  # kernel cache directory -> this machine's key part, once per process
-_KEY = re.compile(r"[\w.-]+")
+# inductor names an ISA in one or more words (e.g. "avx512 avx512_vnni" on a CPU with VNNI): words, single spaces
+_KEY = re.compile(r"[\w.-]+( [\w.-]+)*")
 
 
 def machine(root: Path) -> str:
