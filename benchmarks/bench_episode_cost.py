@@ -37,19 +37,22 @@ LEARNERS = {"oracle": ["learner=oracle"], "tom": ["learner=tom", "n_samples=0"],
             "mb_off": ["learner=mb_off", "n_samples=0"]}
 
 
+def overrides(name: str, episodes: int) -> list[str]:
+    """The command line of a learner's trial at this many test episodes: the study's planner, blind."""
+    return ["+scale=paper", *LEARNERS[name], f"n_test_episodes={episodes}", "blind=true"]
+
+
 def measure(learners: list[str], episodes: list[int], workdir: Path, kernels: Path) -> dict[str, dict[int, float]]:
     """CPU-s of each learner's trial at each number of test episodes (one trial each)."""
     env = bench_trials.trial_env()
     cpu: dict[str, dict[int, float]] = {}
     for name in learners:
         cpu[name] = {}
-        # untimed: compiles any kernel this learner uses that the cache lacks
-        bench_trials.run(["+scale=paper", *LEARNERS[name], "n_test_episodes=1", "blind=true"], workdir, kernels, env)
+        bench_trials.run(overrides(name, 1), workdir, kernels, env)  # untimed: compiles what the cache lacks
         for e in episodes:
             for _ in range(3):  # a run that compiled a kernel (a batch shape the cache lacked) is run again
                 held = set(kernels.iterdir())
-                r = bench_trials.run(["+scale=paper", *LEARNERS[name], f"n_test_episodes={e}", "blind=true"],
-                                     workdir, kernels, env)
+                r = bench_trials.run(overrides(name, e), workdir, kernels, env)
                 compiled = set(kernels.iterdir()) - held
                 print(f"{name:8s} E={e:5d}: CPU {r['cpu_s']:7.1f} s  wall {r['wall_s']:7.1f} s"
                       + (f"  (compiled {len(compiled)} kernel files: again)" if compiled else ""), flush=True)
@@ -61,8 +64,7 @@ def measure(learners: list[str], episodes: list[int], workdir: Path, kernels: Pa
 
 def curve(cpu: dict[int, float]) -> dict[int, float]:
     """Test-episode CPU at each E > 1: the trial's CPU less that at one episode (its fixed part), at least 0."""
-    base = cpu[min(cpu)]
-    return {e: max(c - base, 0.0) for e, c in sorted(cpu.items()) if e != min(cpu)}
+    return {e: max(c - cpu[1], 0.0) for e, c in sorted(cpu.items()) if e != 1}
 
 
 def report(result: dict) -> str:
@@ -75,8 +77,8 @@ def report(result: dict) -> str:
              "episodes",
              f"{'planner':<9}{'at 1 ep':>9}" + "".join(f"{f'E={e}':>9}" for e in episodes) + f"{'exponent':>10}"]
     for name, pts in test.items():
-        fixed = min(result["trial_cpu_s"][name].items(), key=lambda kv: int(kv[0]))[1]
-        lines.append(f"{name:<9}{fixed:>9.1f}" + "".join(f"{pts[e]:>9.1f}" if e in pts else f"{'-':>9}" for e in episodes)
+        at_one = result["trial_cpu_s"][name]["1"]
+        lines.append(f"{name:<9}{at_one:>9.1f}" + "".join(f"{pts[e]:>9.1f}" if e in pts else f"{'-':>9}" for e in episodes)
                      + f"{power.fit_exponent(pts):>10.2f}")
     lines.append("One trial per point, +scale=paper (the study's planner), blind, one torch thread, fresh data and "
                  "model cache, warm kernels; this VM's CPU time drifts by a few seconds a trial, so the fit, not a "
