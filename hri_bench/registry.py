@@ -75,7 +75,11 @@ register_human = HUMANS.register
 register_learner = LEARNERS.register
 
 
-def build_human(scenario: Scenario, cfg: Mapping[str, Any], inner_tol: float, inner_max_iter: int) -> HumanSimulator:
+def build_human(scenario: Scenario, cfg: Mapping[str, Any], inner_tol: float, inner_max_iter: int,
+                first_warm: str = "constant_velocity") -> HumanSimulator:
     """The human of a `human` config (its `name` picks the plugin), solving its best responses to the planner's
-    inner tolerances: the one way a trial, the gymnasium env and mb_n's unmodified human are built."""
-    return HUMANS.get(cfg["name"])(scenario, cfg, inner_tol=float(inner_tol), inner_max_iter=int(inner_max_iter))
+    inner tolerances and starting an episode from the planner's `first_human_warm`: the one way a trial, the
+    gymnasium env and mb_n's unmodified human are built."""
+    human = HUMANS.get(cfg["name"])(scenario, cfg, inner_tol=float(inner_tol), inner_max_iter=int(inner_max_iter))
+    human.first_warm = first_warm
+    return human

@@ -25,7 +25,8 @@ EXPORT_TRIALS = "trials.csv"  # one row per finished trial of an exported sweep:
 # existed: there it is left out of the trial hash and of every cache key (settings.planner_config), so adding it
 # keeps every finished trial (store and export) and every cached dataset and model valid. A new key whose default
 # changes nothing belongs here; one whose default changes results does not (its trials are new).
-HASH_NEUTRAL: dict[str, dict[str, Any]] = {"planner": {"extra_start_screen": None}}
+HASH_NEUTRAL: dict[str, dict[str, Any]] = {"planner": {"extra_start_screen": None,
+                                                    "first_human_warm": "constant_velocity"}}
 DESIGN_KEY = "design"  # a sweep file's table of sizes per scale (already resolved into the trial's keys)
 
 

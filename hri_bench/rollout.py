@@ -62,11 +62,11 @@ class Episodes:
 def run_episodes(scenario: Scenario, robot: Robot, human: HumanSimulator, start: Situation,
                  steps: int | None = None, progress: bool = False) -> Episodes:
     """Run len(start) episodes of `steps` (default: scenario.episode_steps) steps in lock step (one planner
-    call per time step for the whole batch); the human's first warm start is constant velocity."""
+    call per time step for the whole batch); the human's first warm start is `human.initial_warm`."""
     steps = scenario.episode_steps if steps is None else steps
     robot.reset(start.batch)
     sit = start
-    warm_H = scenario.dynamics.constant_velocity_controls(sit.x_H, human.horizon)
+    warm_H = human.initial_warm(sit, scenario.dynamics)
     xs_R, xs_H, trucks = [sit.x_R], [sit.x_H], [sit.trucks]
     us_R, us_H, rewards, plans, preds = [], [], [], [], []
     for _ in tqdm(range(steps), desc="episode steps", disable=not progress, leave=False):

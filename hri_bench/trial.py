@@ -58,7 +58,7 @@ def build_setup(cfg: Mapping) -> TrialSetup:
     kernels.configure(pcfg.compile, None if settings.cache_dir is None else settings.cache_dir / "kernels")
 
     def make_human(human: HumanSettings):
-        return build_human(scenario, human.config, pcfg.inner_tol, pcfg.inner_max_iter)
+        return build_human(scenario, human.config, pcfg.inner_tol, pcfg.inner_max_iter, pcfg.first_human_warm)
 
     train_human = make_human(settings.train_human) if settings.train_human is not None else None
     setup = TrialSetup(settings, scenario, planner, make_human(settings.human), ArtifactCache(settings.cache_dir),

@@ -87,6 +87,7 @@ BAD_INPUT = [
     (["planner.memory=0"], "planner.memory must be >= 1, got 0"),
     (["planner.inner_tol=-1"], "planner.inner_tol must be > 0, got -1"),
     (["planner.min_curvature=0"], "planner.min_curvature must be > 0"),
+    (["planner.first_human_warm=zero"], "planner.first_human_warm must be one of constant_velocity, response, got 'zero'"),
     (["+planner.bogus=1"], "planner: unknown key(s) ['bogus']"),
     (["planner=null"], "Config group override must be a string or a list. Got NoneType"),
     # data collection

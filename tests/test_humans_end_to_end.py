@@ -30,6 +30,17 @@ def test_the_oracle_predicts_exactly_what_each_human_does(name):
 
 
 @pytest.mark.e2e
+@pytest.mark.parametrize("name", ["default", "lane_prediction", "panicking"])
+def test_the_oracle_stays_exact_when_episodes_start_from_the_humans_response_to_a_steady_robot(name):
+    """planner.first_human_warm=response: the simulated human's first solve and the model's first-step solves
+    start from the same plan (the human's best response to the robot keeping its velocity), so the oracle still
+    predicts the executed control at every step (default, a human with its own prediction, a closed-loop one)."""
+    res = run_trial(composed("learner=oracle", f"human={name}", *EXACT, "planner.first_human_warm=response"))
+    assert res.summary["prediction_error"] <= 1e-6
+    assert res.summary["human_unconverged_rate"] == 0.0
+
+
+@pytest.mark.e2e
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["default", *MODIFIED])
 def test_the_oracle_is_exact_over_whole_test_episodes(name):

@@ -333,6 +333,34 @@ def test_screening_the_extra_start_stops_it_where_it_trails_and_a_wide_margin_ch
     torch.testing.assert_close(tight.u_R, plain.u_R, rtol=0, atol=1e-6)
 
 
+def test_an_episode_can_start_the_humans_solves_from_its_response_to_a_steady_robot(scenario, human, make_planner):
+    """planner.first_human_warm=response: at an episode's first step the model's solves start from the human's
+    best response to the robot keeping its velocity, the simulated human's own first solve too (the same plan,
+    so the oracle stays exact), and that start is not counted among the human's solves. By default
+    (constant_velocity) both start from the human's constant-velocity plan, as before the key existed."""
+    from hri_bench.planning.nested import NestedPlanner
+
+    sit = scenario.sample_starts(4, torch.Generator().manual_seed(3))
+    dyn = scenario.dynamics
+    cv_H = dyn.constant_velocity_controls(sit.x_H, T)
+    keep_R = dyn.constant_velocity_controls(sit.x_R, T)
+    response = human.best_response.solve(sit, keep_R, cv_H)[0]
+    assert not torch.allclose(response, cv_H, atol=1e-3)  # the response is a different start
+
+    steady = NestedPlanner(scenario, PlannerConfig(first_human_warm="response"))
+    torch.testing.assert_close(steady.first_warm_H(sit, human.true_model()), response, rtol=0, atol=1e-12)
+    assert torch.equal(make_planner().first_warm_H(sit, human.true_model()), cv_H)
+
+    assert torch.equal(human.initial_warm(sit, dyn), cv_H)
+    solves = human.solves
+    human.first_warm = "response"
+    try:
+        torch.testing.assert_close(human.initial_warm(sit, dyn), response, rtol=0, atol=1e-12)
+    finally:
+        human.first_warm = "constant_velocity"
+    assert human.solves == solves
+
+
 def test_the_screen_compares_each_extra_start_with_its_own_situations_first_start():
     """Rows are member-major (situation b, start k -> b*K + k): with K = 2, rows 0-1 are situation 0's and 2-3
     situation 1's. f is -R_R (lower is better)."""

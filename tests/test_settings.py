@@ -30,11 +30,13 @@ def test_a_transfer_trials_data_come_from_its_training_human():
 
 def test_cache_keys_hash_the_sections_as_composed():
     """What determines a trained model is the config the user wrote, key for key (so caches and resume keys did
-    not change when the typed settings came in)."""
+    not change when the typed settings came in), less the keys at their hash-neutral value (resume.HASH_NEUTRAL:
+    the default planner.first_human_warm, which behaves as before the key existed)."""
     cfg = composed("learner=mb_off", "n_samples=30", "seed=2")
     spec = build_setup(cfg).base_spec()
-    assert {k: spec[k] for k in ("scenario", "human", "planner", "data", "learner")} == {
-        k: cfg[k] for k in ("scenario", "human", "planner", "data", "learner")}
+    assert {k: spec[k] for k in ("scenario", "human", "data", "learner")} == {
+        k: cfg[k] for k in ("scenario", "human", "data", "learner")}
+    assert spec["planner"] == {k: v for k, v in cfg["planner"].items() if k != "first_human_warm"}
     assert (spec["n_samples"], spec["seed"]) == (30, 2)
 
 
@@ -73,6 +75,24 @@ def test_a_planner_key_added_at_its_neutral_value_changes_no_trial_hash_or_cache
     screened["planner"]["extra_start_screen"] = 1.0
     assert trial_hash(screened) != trial_hash(cfg)
     assert TrialSettings.from_config(screened).planner_config["extra_start_screen"] == 1.0
+
+
+def test_the_first_human_warm_start_is_hash_neutral_at_constant_velocity_and_a_new_trial_otherwise():
+    """planner.first_human_warm came after every finished trial: at its default, constant_velocity (how episodes
+    started before), trials and caches hash as without the key; `response` plans differently, so it is new."""
+    import copy
+
+    from hri_bench.resume import trial_hash
+
+    cfg = composed("learner=tom", "n_samples=100", "seed=0")
+    assert cfg["planner"]["first_human_warm"] == "constant_velocity"
+    older = copy.deepcopy(cfg)
+    del older["planner"]["first_human_warm"]
+    assert trial_hash(cfg) == trial_hash(older)
+    assert TrialSettings.from_config(cfg).planner_config == TrialSettings.from_config(older).planner_config
+    steady = composed("learner=tom", "n_samples=100", "seed=0", "planner.first_human_warm=response")
+    assert trial_hash(steady) != trial_hash(cfg)
+    assert TrialSettings.from_config(steady).planner_config["first_human_warm"] == "response"
 
 
 def test_a_committed_paper_trial_keeps_its_hash():

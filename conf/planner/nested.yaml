@@ -13,6 +13,12 @@ extra_start_screen: 1.0  # an extra start stops once its predicted robot reward 
                          # this: multi-start 1.4x a single start instead of 2.5x, the oracle's plans unchanged (README
                          # "Planner speed", benchmarks/results/starts_screen.txt). null: never (the paper-scale study's
                          # planner, sweeps/scale/paper.yaml); at null it is left out of every hash (resume.HASH_NEUTRAL)
+first_human_warm: constant_velocity  # where the human's solves of an episode's first step start, the simulated
+                         # human's and every model's alike (so the oracle stays exact): constant_velocity (its
+                         # constant-velocity plan, as every trial so far), or response (its plan if the robot kept its
+                         # velocity, solved once from constant velocity: an episode's first plan step 2.5-6x cheaper,
+                         # some episodes' human plans differ; README "Planner speed", benchmarks/results/first_warm.txt).
+                         # At constant_velocity it is left out of every hash (resume.HASH_NEUTRAL).
 steer_rate: 0.5          # omega of the "left"/"right" start plans
 brake_accel: -1.0        # a of the "brake" start plan
 precondition: true       # variable-metric L-BFGS: initial inverse Hessian from the direct Hessian of R_R each iteration

@@ -128,8 +128,8 @@ class MergeCore:
         self.encoding = config.encoding(scenario)
 
     def initial_warm(self, sit: Situation) -> torch.Tensor:
-        """The human's first warm start: constant velocity (as in the test episodes)."""
-        return self.scenario.dynamics.constant_velocity_controls(sit.x_H, self.human.horizon)
+        """The human's first warm start, as in the test episodes (`HumanSimulator.initial_warm`)."""
+        return self.human.initial_warm(sit, self.scenario.dynamics)
 
     def step(self, sit: Situation, warm_H: torch.Tensor, actions: np.ndarray | torch.Tensor) -> Transition:
         """Execute actions (B, 2) in [-1, 1] from situations `sit` (B members)."""

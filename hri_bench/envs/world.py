@@ -28,9 +28,11 @@ def default_config(**groups: str) -> dict[str, Any]:
 
 
 def make_human(cfg: Mapping[str, Any], scenario: Scenario) -> HumanSimulator:
-    """A fresh ground-truth human of the config, with the planner's inner tolerances (as `trial.build_setup`)."""
+    """A fresh ground-truth human of the config, with the planner's inner tolerances and first warm start
+    (as `trial.build_setup`)."""
     p = cfg["planner"]
-    return build_human(scenario, cfg["human"], p["inner_tol"], p["inner_max_iter"])
+    return build_human(scenario, cfg["human"], p["inner_tol"], p["inner_max_iter"],
+                       p.get("first_human_warm", "constant_velocity"))
 
 
 def build_world(cfg: Mapping[str, Any] | None = None) -> tuple[Scenario, HumanSimulator, EnvConfig]:

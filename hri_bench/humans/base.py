@@ -10,6 +10,7 @@ from typing import Any
 import torch
 
 from hri_bench.planning.human_model import HumanModel
+from hri_bench.world.dynamics import Dynamics
 from hri_bench.world.scenario import Situation
 
 
@@ -23,10 +24,23 @@ class HumanSimulator(ABC):
     horizon: int
     solves: int = 0
     unconverged: int = 0
+    first_warm: str = "constant_velocity"  # planner.first_human_warm (set by registry.build_human)
 
     @abstractmethod
     def act(self, sit: Situation, u_R: torch.Tensor, warm_H: torch.Tensor) -> torch.Tensor:
         """The human's plans (B, T, 2) given the robot's plans u_R (B, T_R, 2); warm_H is its last plan, shifted."""
+
+    def initial_warm(self, sit: Situation, dynamics: Dynamics) -> torch.Tensor:
+        """The warm start (B, T, 2) of the human's solve at an episode's first step (`first_warm`): its
+        constant-velocity plan, or its plan if the robot kept its velocity (solved from constant velocity, not
+        counted in `solves`). The planner's models start from the same (NestedPlanner.first_warm_H)."""
+        cv = dynamics.constant_velocity_controls(sit.x_H, self.horizon)
+        if self.first_warm == "constant_velocity":
+            return cv
+        solves, unconverged = self.solves, self.unconverged
+        keep = self.act(sit, dynamics.constant_velocity_controls(sit.x_R, self.horizon), cv).detach()
+        self.solves, self.unconverged = solves, unconverged
+        return keep
 
     def true_model(self) -> HumanModel | None:
         """The human's own model, for the oracle and idealized data (None where it is a heuristic)."""

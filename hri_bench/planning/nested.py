@@ -22,6 +22,9 @@ from hri_bench.planning.newton import positive_definite
 from hri_bench.world.scenario import Scenario, Situation
 
 START_PLANS = ("warm", "keep", "left", "right", "brake")
+# Where the human's solves of an episode's first step start (planner.first_human_warm): its constant-velocity
+# plan, or its best response to the robot keeping its velocity (solved once from constant velocity).
+FIRST_HUMAN_WARM = ("constant_velocity", "response")
 
 
 @dataclass(frozen=True)
@@ -44,6 +47,7 @@ class PlannerConfig:
     steer_rate: float = 0.5
     brake_accel: float = -1.0
     compile: bool = False  # hot kernels compiled ahead of time or eager: trial.build_setup switches planning.kernels
+    first_human_warm: str = "constant_velocity"  # one of FIRST_HUMAN_WARM: the sim human's and the models' first warm start
 
     def __post_init__(self) -> None:
         if self.horizon < 1:
@@ -65,6 +69,9 @@ class PlannerConfig:
                 raise ValueError(f"planner.{name} must be a finite number, got {getattr(self, name)}")
         if not isinstance(self.compile, bool):
             raise ValueError(f"planner.compile must be true or false, got {self.compile!r}")
+        if self.first_human_warm not in FIRST_HUMAN_WARM:
+            raise ValueError(f"planner.first_human_warm must be one of {', '.join(FIRST_HUMAN_WARM)}, "
+                             f"got {self.first_human_warm!r}")
         if not self.starts:
             raise ValueError("planner.starts must list at least one start plan")
         for s in self.starts:
@@ -115,6 +122,19 @@ class NestedPlanner:
             plans.append(p)
         return torch.stack(plans, dim=1)
 
+    def first_warm_H(self, sit: Situation, model: HumanModel) -> torch.Tensor:
+        """The warm start (B, T, 2) of the model's solves at an episode's first step (planner.first_human_warm):
+        the human's constant-velocity plan, or the model's prediction of the human if the robot kept its velocity
+        (solved from constant velocity). The simulated human starts from the same (HumanSimulator.initial_warm),
+        so the oracle stays exact."""
+        dyn, T = self.scenario.dynamics, self.cfg.horizon
+        cv_H = dyn.constant_velocity_controls(sit.x_H, T)
+        if self.cfg.first_human_warm == "constant_velocity":
+            return cv_H
+        with torch.no_grad():
+            keep = model.predict(PlanContext(sit, cv_H), torch.arange(sit.batch), dyn.constant_velocity_controls(sit.x_R, T))
+        return keep.detach()
+
     def plan(self, sit: Situation, model: HumanModel, warm_R: torch.Tensor | None = None,
              warm_H: torch.Tensor | None = None) -> PlanResult:
         """Best plan per situation; warm_R / warm_H are the (already shifted) previous plans, or None."""
@@ -122,7 +142,7 @@ class NestedPlanner:
         dyn, reward = self.scenario.dynamics, self.scenario.robot_reward
         starts = self.start_plans(sit, warm_R).reshape(B * K, T, 2)
         big = sit.repeat(K)
-        h0 = dyn.constant_velocity_controls(sit.x_H, T) if warm_H is None else warm_H
+        h0 = self.first_warm_H(sit, model) if warm_H is None else warm_H
         ctx = PlanContext(big, h0.repeat_interleave(K, dim=0).clone())
         trucks = big.truck_positions(T, dyn.dt)
         theta, rk = reward.theta, self.kernels

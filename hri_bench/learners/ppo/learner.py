@@ -208,7 +208,7 @@ class PPOLearner(TrainedLearner):
         """The training env: its human is the one the model is trained (and cached) against, `train_human`."""
         s = self.setup
         p = s.planner.cfg
-        human = build_human(s.scenario, s.settings.data_human.config, p.inner_tol, p.inner_max_iter)
+        human = build_human(s.scenario, s.settings.data_human.config, p.inner_tol, p.inner_max_iter, p.first_human_warm)
         return MergeVecEnv(self.settings.n_envs, s.scenario, human, self.settings.env)
 
     def make_model(self, env: MergeVecEnv) -> PPO:
