@@ -161,10 +161,11 @@ def render(t: pd.DataFrame, scale: str) -> str:
              "'new': not in an earlier sweep of the table; 'left-h': estimated trial-hours of the planned jobs "
              "not done, from the median wall_time of exported trials of the same learner and n_samples, "
              "against the job's human first (the sweep's own, then any sweep's), then against any human; where "
-             "the design sets n_test_episodes, the test episodes' time scaled to it linearly, likely high as "
-             "they run batched; 'wall-min': summed wall minutes of its recorded commands, '>=' a lower bound "
-             "where some trials ran under unrecorded ones, '-' none recorded; 'done' above 'planned': trials of "
-             "commands beyond the sweep file's design, e.g. a companion command or a powered follow-up's extra seeds)",
+             "the design sets n_test_episodes, the test episodes' time scaled to it along the measured curve of the "
+             "learner's planner (power.curve_of, benchmarks/results/episode_cost.txt); 'wall-min': summed wall "
+             "minutes of its recorded commands, '>=' a lower bound where some trials ran under unrecorded ones, "
+             "'-' none recorded; 'done' above 'planned': trials of commands beyond the sweep file's design, e.g. a "
+             "companion command or a powered follow-up's extra seeds)",
              f"{'sweep':<{w}} {'planned':>7} {'done':>5} {'new':>5} {'trial-h':>8} {'left-h':>7} {'wall-min':>9}  "
              "by learner"]
     lines += [f"{r.sweep:<{w}} {r.planned:>7} {r.done:>5} {r.new:>5} {r.trial_hours:>8.2f} {_hours(r.left_hours):>7} "
