@@ -285,10 +285,11 @@ def profile_once(scen: Scenario, human: DefaultHuman, planner: NestedPlanner, st
 
 
 # ---------------------------------------------------------------------------------------------- main
-def default_steps(B: int, quick: bool) -> int:
-    if quick:
-        return 2 if B <= 1 else 1
-    return 5 if B <= 1 else 3 if B <= 50 else 2 if B <= 256 else 1
+# Timed plan steps per (setting, B), the same at every B so that every row of the table averages the same steps:
+# the first timed step after the warm-up costs 2-3x the later ones at every B (more outer evaluations per member),
+# so timing fewer steps at the larger batches (5/3/2/1 at B <= 1/50/256/larger, as this benchmark did before)
+# made them look slower per row than the smaller ones.
+TIMED_STEPS, QUICK_TIMED_STEPS = 3, 1
 
 
 def fmt(x: float | None, spec: str = ".2f") -> str:
@@ -327,7 +328,7 @@ def _main(argv: list[str] | None = None) -> Path:
                     help="batch sizes B (default 1 16 50 256 1024; with --quick 1 16 50)")
     ap.add_argument("--quick", action="store_true", help="B = 1, 16, 50 only, fewer timed steps and naive scenarios")
     ap.add_argument("--steps", type=int, default=None,
-                    help="timed plan steps per (setting, B) (default: 5/3/2/1 for B<=1/50/256/larger; quick 2/1)")
+                    help="timed plan steps per (setting, B) (default 3 at every B; quick 1)")
     ap.add_argument("--warmup-steps", type=int, default=2, help="receding-horizon steps before timing")
     ap.add_argument("--naive-scenarios", type=int, default=None, help="scenarios for the naive baseline (6; quick 4)")
     ap.add_argument("--settings", nargs="+", choices=SETTINGS, default=list(SETTINGS))
@@ -354,7 +355,8 @@ def _main(argv: list[str] | None = None) -> Path:
     print(f"planner: starts={list(cfg.starts)} extra_start_max_iter={cfg.extra_start_max_iter} "
           f"outer_gtol={cfg.outer_gtol} outer_ftol={cfg.outer_ftol} outer_max_iter={cfg.outer_max_iter} "
           f"memory={cfg.memory} precondition={cfg.precondition} inner_tol={cfg.inner_tol} "
-          f"inner_max_iter={cfg.inner_max_iter}")
+          f"inner_max_iter={cfg.inner_max_iter} extra_start_screen={cfg.extra_start_screen} "
+          f"first_human_warm={cfg.first_human_warm}")
 
     # Compile cost: the first compiled plan call at a small and at a large batch (both Hessian schemes).
     cold_sizes = sorted({min(sizes), max(sizes)})
@@ -375,7 +377,7 @@ def _main(argv: list[str] | None = None) -> Path:
 
     batched: dict[str, dict[int, dict]] = {s: {} for s in args.settings}
     for B in sizes:
-        steps = args.steps or default_steps(B, args.quick)
+        steps = args.steps or (QUICK_TIMED_STEPS if args.quick else TIMED_STEPS)
         for s in args.settings:
             if s.startswith("eager") and B > args.eager_max_batch:
                 continue
