@@ -16,7 +16,7 @@ from helpers import cli
 from omegaconf import OmegaConf
 
 from analysis import __main__ as analysis_cli
-from analysis import cost, export, power, verdicts
+from analysis import cost, describe, export, power, verdicts
 from analysis.runs import COLUMNS, SweepRuns, load_sweep, load_sweep_parents, with_episode_rewards
 from hri_bench.resume import exported_trials
 
@@ -428,6 +428,31 @@ def test_a_follow_up_that_runs_an_arm_at_two_sizes_is_read_at_the_rows_own_numbe
     assert data.paired(moved).describe() == "5 x 60"
     other = replace(row, follow_up_episodes=90)
     assert data.followed_up(other) == other  # mb_off has no 90-episode trials: the row as declared
+
+
+def test_descriptives_show_a_row_as_the_table_decides_it_so_a_running_follow_up_stays_unseen(tmp_path):
+    synthetic_export(tmp_path, {("tom", 0): -26.0, ("mb_off", 0): -29.0}, episodes=20)
+    row = verdicts.Comparison("x", "tom beats mb_off", verdicts.Arm("tom", 0), verdicts.Arm("mb_off", 0),
+                              follow_up="s0_seeds", follow_up_seeds=8)
+    synthetic_export(tmp_path, {("tom", 0): -20.0, ("mb_off", 0): -29.0}, seeds=6, episodes=20, sweep="s0_seeds")
+    text = describe.describe(verdicts.Results(tmp_path, "paper"), row)  # 6 of 8 seeds: the pilot is described
+    assert text.startswith("x | tom beats mb_off\n") and "[s0_seeds]" not in text and "5 seeds x 20 episodes" in text
+    synthetic_export(tmp_path, {("tom", 0): -20.0, ("mb_off", 0): -29.0}, seeds=8, episodes=20, sweep="s0_seeds")
+    data = verdicts.Results(tmp_path, "paper")
+    text = describe.describe(data, row)
+    a, b = data.arm(verdicts.Arm("tom", 0, sweep="s0_seeds")), data.arm(verdicts.Arm("mb_off", 0, sweep="s0_seeds"))
+    per_seed = (a - b).mean(axis=1)
+    assert "(decided on its follow-up)" in text and "8 seeds x 20 episodes" in text
+    assert f"mean reward {a.to_numpy().mean():.2f}, seed means sd {a.mean(axis=1).std():.2f}" in text
+    assert f"a - b: {per_seed.mean():+.2f} on 8 x 20" in text
+    assert f"median {per_seed.median():+.2f}, sd {per_seed.std():.2f}" in text and "a ahead on 8 of 8 seeds" in text
+    missing = verdicts.Comparison("y", "mb_i", verdicts.Arm("mb_i", 0), verdicts.Arm("tom", 0))
+    assert describe.describe(data, missing) == "y | mb_i\n  no descriptives: no trials of mb_i n=0 [s0]"
+
+
+def test_describing_an_unknown_finding_is_a_one_line_error(tmp_path, capsys):
+    assert describe.main(["--results", str(tmp_path), "--finding", "3", "Q"]) == 2
+    assert capsys.readouterr().err == "analysis.describe: unknown finding Q; known: 1, 2, 3, 4, 5, 6, 7, U, S, O, H\n"
 
 
 def test_a_deterministic_arm_is_paired_with_every_seed_of_the_other(tmp_path):
