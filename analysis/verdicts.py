@@ -151,9 +151,12 @@ def _comparisons() -> list[Comparison]:
         Comparison("6", "against the aggressive human the black box fails to improve",
                    Arm("mb_i", M, "aggressive", "aggressive"), Arm("mb_i", 0, "aggressive", "aggressive"), "equivalence"),
     ]
+    # bounded_controls' is followed up with the 102 seeds x 226 episodes the power helper asked for (transfer_bounded)
     for h in TRANSFER_BETTER:
+        more = {"follow_up": "transfer_bounded", "follow_up_seeds": 102, "follow_up_episodes": 226} \
+            if h == "bounded_controls" else {}
         c.append(Comparison("7", "trained on the original human, ToM does better against this one",
-                            Arm("tom", M, h, "transfer", "default"), Arm("mb_i", M, h, "transfer", "default")))
+                            Arm("tom", M, h, "transfer", "default"), Arm("mb_i", M, h, "transfer", "default"), **more))
     # Three of these rows are followed up with more test episodes at the same seeds (sweeps/sweep/transfer_episodes.yaml),
     # each at the number the power helper asked for (tom on the default human runs there at two of them)
     more = {("mb_i", "blindspot_protective"): 102, ("tom", "lane_prediction"): 194, ("tom", "blindspot_protective"): 1310}

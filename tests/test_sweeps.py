@@ -51,7 +51,7 @@ def test_there_is_a_sweep_per_figure_per_ablation_and_per_powered_follow_up():
                       "ablation_starts_episodes", "ablation_starts_mb_i", "aggressive",
                       "s0", "s0_episodes", "s0_mb_off",
                       "s0_ppo", "s0_unbounded", "simmods", "simmods_bounded", "simmods_seeds", "transfer",
-                      "transfer_episodes"]
+                      "transfer_bounded", "transfer_episodes"]
 
 
 @pytest.mark.parametrize("scale", ["smoke", "paper"])
@@ -140,6 +140,23 @@ def test_the_ablation_starts_mb_i_follow_up_runs_row_s_mb_i_against_tom_at_53_se
     [row] = [c for c in COMPARISONS if c.follow_up == "ablation_starts_mb_i"]  # decided there only at its full size
     assert (row.a.learner, row.b.learner, row.a.sweep, row.kind, row.follow_up_seeds, row.follow_up_episodes) \
         == ("mb_i", "tom", "ablation_starts", "equivalence", 53, 187)
+
+
+def test_the_transfer_bounded_follow_up_runs_finding_7s_bounded_controls_row_at_102_seeds_and_226_episodes():
+    params, _ = swept("transfer_bounded", "paper")
+    assert (params["human"], params["learner"], params["n_samples"], params["seed"], params["n_test_episodes"]) == \
+        ("bounded_controls", "tom,mb_i", "2000", "range(102)", "226")
+    assert list(params).index("seed") < list(params).index("learner")  # a seed's two arms run next to each other
+    same = ["human=bounded_controls", "learner=mb_i", "n_samples=2000", "seed=4", "scale=paper"]
+    follow_up = composed("+sweep=transfer_bounded", *same, "n_test_episodes=50")
+    assert follow_up["blind"] is True and follow_up["train_human"]["name"] == "default"  # the s0 models
+    assert trial_hash(follow_up) == trial_hash(composed("+sweep=transfer", *same))  # the pilot's trial at 50
+    from analysis.verdicts import COMPARISONS
+
+    [row] = [c for c in COMPARISONS if c.follow_up == "transfer_bounded"]  # decided there only at its full size
+    assert (row.finding, row.a.learner, row.b.learner, row.a.human, row.a.train_human, row.a.sweep) == \
+        ("7", "tom", "mb_i", "bounded_controls", "default", "transfer")
+    assert (row.follow_up_seeds, row.follow_up_episodes) == (102, 226)
 
 
 def test_finding_3s_mb_off_follow_up_and_row_os_share_the_n_0_arm_at_254_seeds_and_157_episodes():
