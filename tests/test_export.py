@@ -16,7 +16,7 @@ from helpers import cli
 from omegaconf import OmegaConf
 
 from analysis import __main__ as analysis_cli
-from analysis import cost, describe, export, power, verdicts
+from analysis import cost, describe, export, power, stats, verdicts
 from analysis.runs import COLUMNS, SweepRuns, load_sweep, load_sweep_parents, with_episode_rewards
 from hri_bench.resume import exported_trials
 
@@ -428,6 +428,17 @@ def test_a_follow_up_that_runs_an_arm_at_two_sizes_is_read_at_the_rows_own_numbe
     assert data.paired(moved).describe() == "5 x 60"
     other = replace(row, follow_up_episodes=90)
     assert data.followed_up(other) == other  # mb_off has no 90-episode trials: the row as declared
+
+
+def test_an_inconclusive_row_that_already_has_its_planned_size_says_so_instead_of_asking_for_more(tmp_path):
+    synthetic_export(tmp_path, {("tom", 0): -26.0, ("mb_off", 0): -28.0})  # a true difference at the margin
+    row = verdicts.Comparison("x", "", verdicts.Arm("tom", 0), verdicts.Arm("mb_off", 0), "equivalence")
+    [r] = verdicts.evaluate(verdicts.Results(tmp_path, "paper"), [row], n_resamples=500)
+    assert r.verdict == "inconclusive"  # the interval straddles 2: neither equivalent nor shown to differ
+    assert r.note.startswith("already has the size for 80% power at a true difference of 0: 5 seeds x 20 ep")
+    rng = np.random.default_rng(1)
+    noisy = [pd.DataFrame(rng.normal(0, 10, (5, 20)) + rng.normal(0, 10, (5, 1))) for _ in range(2)]
+    assert not verdicts._sized(stats.pair(*noisy), "equivalence", 2.0, 0.05, 0.8)  # this pilot needs more
 
 
 def test_descriptives_show_a_row_as_the_table_decides_it_so_a_running_follow_up_stays_unseen(tmp_path):
