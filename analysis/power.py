@@ -316,6 +316,14 @@ def advise_on(data, c, paired, margin: float = MARGIN, effect: float | None = No
                   target, paired.seedless, max_seeds, max_episodes)
 
 
+def powered(paired, kind: str, margin: float = MARGIN, alpha: float = ALPHA, target: float = POWER) -> bool:
+    """Whether a verdict row's own size (`paired`, as `advise_on` reads it) already gives `target` power at the
+    difference it is planned at (`default_effect`): then its plan asks for no new trials, and an inconclusive
+    verdict is chance, or a true difference away from the planned one (e.g. near the margin)."""
+    comp = components(paired)
+    return comp is not None and power(comp, max(paired.n_seeds), paired.episodes, kind, margin, alpha=alpha) >= target
+
+
 def main(argv: list[str] | None = None) -> int:
     """Print the seeds and episodes every comparison of the verdict table needs, from an export as the pilot."""
     from analysis import verdicts

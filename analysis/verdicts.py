@@ -33,7 +33,6 @@ from analysis.stats import (
     Paired,
     Result,
     compare,
-    components,
     pair,
     wide,
 )
@@ -379,21 +378,12 @@ def evaluate(data: Results, comparisons: list[Comparison] = COMPARISONS, margin:
         if result.verdict == INCONCLUSIVE:
             plan = power.advise_on(data, c, paired, margin, alpha=alpha, target=target)
             note = f"{target:.0%} power needs {plan}" if plan else "needs at least 2 seeds per arm for a test"
-            if plan and _sized(paired, c.kind, margin, alpha, target):
+            if plan and power.powered(paired, c.kind, margin, alpha, target):
                 # the row already has the planned size: say so, and at which true difference it was planned
                 note = (f"already has the size for {target:.0%} power at a true difference of "
                         f"{power.default_effect(c.kind, margin):g}: {plan}")
         rows.append(Row(c, result, note))
     return rows
-
-
-def _sized(paired: Paired, kind: str, margin: float, alpha: float, target: float) -> bool:
-    """Whether the row's own seeds and episodes already give `target` power at the difference it is planned at
-    (power.default_effect): then more trials are not what its plan asks for, and an inconclusive verdict is chance,
-    or a true difference away from the planned one (e.g. near the margin)."""
-    comp = components(paired)
-    return comp is not None and \
-        power.power(comp, max(paired.n_seeds), paired.episodes, kind, margin, alpha=alpha) >= target
 
 
 def finding_verdict(rows: list[Row]) -> str:

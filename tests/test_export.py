@@ -438,7 +438,7 @@ def test_an_inconclusive_row_that_already_has_its_planned_size_says_so_instead_o
     assert r.note.startswith("already has the size for 80% power at a true difference of 0: 5 seeds x 20 ep")
     rng = np.random.default_rng(1)
     noisy = [pd.DataFrame(rng.normal(0, 10, (5, 20)) + rng.normal(0, 10, (5, 1))) for _ in range(2)]
-    assert not verdicts._sized(stats.pair(*noisy), "equivalence", 2.0, 0.05, 0.8)  # this pilot needs more
+    assert not power.powered(stats.pair(*noisy), "equivalence", 2.0, 0.05, 0.8)  # this pilot needs more
 
 
 def test_descriptives_show_a_row_as_the_table_decides_it_so_a_running_follow_up_stays_unseen(tmp_path):
