@@ -14,6 +14,7 @@ them against simulated verdicts).
 
     python -m analysis.power --results results --scale paper     # the plan of every comparison of the table
     python -m analysis.power --max-seeds 5000 --max-episodes 50000   # beyond one machine's reach: a cluster's plan
+    python -m analysis.power --inconclusive   # only the rows the table leaves open, and what they cost in all
 
 Each plan is given with its estimated cost in trial-hours (`Cost`): what the new trials would take at the pilot
 trials' median wall time, the test episodes' part of it scaled to the plan's episodes along the measured curve of
@@ -34,7 +35,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from analysis.stats import ALPHA, MARGIN, Components, components
+from analysis.stats import ALPHA, INCONCLUSIVE, MARGIN, Components, compare, components
 
 POWER = 0.8
 MAX_SEEDS = 200
@@ -77,10 +78,16 @@ def _holds(kind: str, effect: float, margin: float) -> bool:
     return abs(effect) < margin if kind == "equivalence" else effect > -margin
 
 
-def _smallest(ok, lo: int, hi: int) -> int | None:
-    """The smallest n in [lo, hi] with ok(n), for ok monotone in n (power grows with seeds and episodes)."""
-    if not ok(hi):
+def _smallest(ok, lo: int, hi: int, grid: int = 64) -> int | None:
+    """The smallest n in [lo, hi] with ok(n) (None: none on the search). Power is not monotone everywhere: with
+    few episodes, more seeds shrink the seeds' share of the variance until Satterthwaite's df falls to the
+    episodes' and the t's critical value grows, so power can rise and fall again. A geometric grid finds the first
+    n that is ok, then bisection the smallest since the grid point before it."""
+    points = sorted({lo, hi, *(int(round(x)) for x in np.geomspace(lo, hi, grid))})
+    first = next((i for i, n in enumerate(points) if ok(n)), None)
+    if first is None:
         return None
+    lo, hi = (points[first - 1] + 1, points[first]) if first else (lo, lo)
     while lo < hi:
         mid = (lo + hi) // 2
         lo, hi = (lo, mid) if ok(mid) else (mid + 1, hi)
@@ -284,35 +291,56 @@ def plan(comp: Components | None, seeds: int, episodes: int, kind: str, margin: 
     return Plan(episodes, seeds, more_seeds, more_episodes, seedless, max_seeds, max_episodes)
 
 
-def advise(comp: Components | None, seeds: int, episodes: int, kind: str, a: TrialCost, b: TrialCost,
+@dataclass(frozen=True)
+class Advice:
+    """A comparison's plan as the table prints it (`text`) and the estimated trial-hours of its cheapest design
+    (`hours`: 0 where it needs no new trials, None where no design within the bounds has a price)."""
+
+    text: str
+    hours: float | None
+
+
+def advice(comp: Components | None, seeds: int, episodes: int, kind: str, a: TrialCost, b: TrialCost,
            margin: float = MARGIN, effect: float | None = None, alpha: float = ALPHA, target: float = POWER,
-           seedless: bool = False, max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES) -> str | None:
-    """A comparison's plan as one line (None: no pilot with two seeds): more seeds, or more episodes, each with
-    its estimated trial-hours, and the cheapest design with more of both where neither alone suffices or where
-    it costs less than either."""
+           seedless: bool = False, max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES) -> Advice | None:
+    """A comparison's plan (None: no pilot with two seeds): more seeds, or more episodes, each with its estimated
+    trial-hours, and the cheapest design with more of both where neither alone suffices or where it costs less
+    than either; its `hours` are those of the cheapest design the line offers."""
     pl = plan(comp, seeds, episodes, kind, margin, effect, alpha, target, seedless, max_seeds, max_episodes)
     if pl is None:
         return None
     cost = Cost.of(pl, a, b)
     text = pl.describe(cost)
-    if seedless:
-        return text
-    both = cheapest(comp, seeds, episodes, kind, a, b, margin, effect, alpha, target, max_seeds, max_episodes)
-    if pl.seeds_needed is None and pl.episodes_needed is None:
-        return f"{text}; both: {both.describe() if both else 'beyond these bounds'}"
     alone = [h for h in (cost.more_seeds, cost.more_episodes) if h is not None and not np.isnan(h)]
-    cheaper = both is not None and both.seeds > seeds and both.episodes > episodes and alone \
-        and both.hours < min(alone)
-    return f"{text}; both: {both.describe()}" if cheaper else text
+    if seedless:
+        return Advice(text, min(alone, default=None))
+    both = cheapest(comp, seeds, episodes, kind, a, b, margin, effect, alpha, target, max_seeds, max_episodes)
+    priced = both is not None and not np.isnan(both.hours)
+    if pl.seeds_needed is None and pl.episodes_needed is None:
+        return Advice(f"{text}; both: {both.describe() if both else 'beyond these bounds'}",
+                      both.hours if priced else None)
+    cheaper = priced and both.seeds > seeds and both.episodes > episodes and alone and both.hours < min(alone)
+    if cheaper:
+        return Advice(f"{text}; both: {both.describe()}", both.hours)
+    return Advice(text, min(alone, default=None))
+
+
+def advise(comp: Components | None, seeds: int, episodes: int, kind: str, a: TrialCost, b: TrialCost,
+           margin: float = MARGIN, effect: float | None = None, alpha: float = ALPHA, target: float = POWER,
+           seedless: bool = False, max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES) -> str | None:
+    """`advice`'s line alone (None: no pilot with two seeds)."""
+    found = advice(comp, seeds, episodes, kind, a, b, margin, effect, alpha, target, seedless, max_seeds,
+                   max_episodes)
+    return found.text if found else None
 
 
 def advise_on(data, c, paired, margin: float = MARGIN, effect: float | None = None, alpha: float = ALPHA,
-              target: float = POWER, max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES) -> str | None:
-    """`advise` for a verdict row: comparison `c` of `data` (verdicts.Results), paired as `paired`, its arms'
+              target: float = POWER, max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES) -> Advice | None:
+    """`advice` for a verdict row: comparison `c` of `data` (verdicts.Results), paired as `paired`, its arms'
     trial costs from their pilot trials (what verdicts.evaluate and main both print)."""
     a, b = (trial_cost(data.trials(arm), paired.episodes, arm.deterministic, curve_of(arm.learner))
             for arm in (c.a, c.b))
-    return advise(components(paired), max(paired.n_seeds), paired.episodes, c.kind, a, b, margin, effect, alpha,
+    return advice(components(paired), max(paired.n_seeds), paired.episodes, c.kind, a, b, margin, effect, alpha,
                   target, paired.seedless, max_seeds, max_episodes)
 
 
@@ -324,8 +352,18 @@ def powered(paired, kind: str, margin: float = MARGIN, alpha: float = ALPHA, tar
     return comp is not None and power(comp, max(paired.n_seeds), paired.episodes, kind, margin, alpha=alpha) >= target
 
 
+def total(advice: list[Advice | None]) -> str:
+    """The closing line: the summed trial-hours of the rows' cheapest designs, and the rows left out of the sum."""
+    hours = [a.hours for a in advice if a is not None and a.hours is not None]
+    unpriced = sum(a is None or a.hours is None for a in advice)
+    return (f"# in all: ~{sum(hours):.0f} trial-hours for the {len(hours)} rows with a priced plan "
+            f"({sum(h > 0 for h in hours)} of them need new trials); {unpriced} rows have no priced plan "
+            "(beyond these bounds, or one seed)")
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Print the seeds and episodes every comparison of the verdict table needs, from an export as the pilot."""
+    """Print the seeds and episodes every comparison of the verdict table needs, from an export as the pilot, and
+    the total trial-hours of the plans."""
     from analysis import verdicts
 
     p = argparse.ArgumentParser(prog="python -m analysis.power", description=main.__doc__)
@@ -339,10 +377,13 @@ def main(argv: list[str] | None = None) -> int:
                    help=f"largest number of seeds searched (default {MAX_SEEDS})")
     p.add_argument("--max-episodes", type=int, default=MAX_EPISODES,
                    help=f"largest number of test episodes searched (default {MAX_EPISODES})")
+    p.add_argument("--inconclusive", action="store_true",
+                   help="only the rows the verdict table leaves inconclusive (runs its tests: ~20 s)")
     args = p.parse_args(argv)
     data = verdicts.Results(args.results, args.scale)
     print(f"# seeds and episodes for {args.power:.0%} power (alpha {ALPHA:g}, margin {args.margin:g}), "
-          f"pilot: {verdicts._shown(args.results)}/{args.scale}")
+          f"pilot: {verdicts._shown(args.results)}/{args.scale}" + (", inconclusive rows" if args.inconclusive else ""))
+    shown = []
     for c in verdicts.COMPARISONS:
         try:
             c = data.decided_on(c)  # its follow-up where complete, n_samples "max" resolved
@@ -350,9 +391,13 @@ def main(argv: list[str] | None = None) -> int:
         except (LookupError, ValueError) as e:
             print(f"{c.finding}\t{c.label}\tno pilot: {e}")
             continue
-        text = advise_on(data, c, paired, args.margin, args.effect, target=args.power, max_seeds=args.max_seeds,
-                         max_episodes=args.max_episodes)
-        print(f"{c.finding}\t{c.label}\tpilot {paired.describe()}\t{text or 'pilot has one seed'}")
+        if args.inconclusive and compare(paired, c.kind, args.margin).verdict != INCONCLUSIVE:
+            continue
+        found = advise_on(data, c, paired, args.margin, args.effect, target=args.power, max_seeds=args.max_seeds,
+                          max_episodes=args.max_episodes)
+        shown.append(found)
+        print(f"{c.finding}\t{c.label}\tpilot {paired.describe()}\t{found.text if found else 'pilot has one seed'}")
+    print(total(shown))
     return 0
 
 

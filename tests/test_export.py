@@ -441,6 +441,21 @@ def test_an_inconclusive_row_that_already_has_its_planned_size_says_so_instead_o
     assert not power.powered(stats.pair(*noisy), "equivalence", 2.0, 0.05, 0.8)  # this pilot needs more
 
 
+def test_the_power_helper_sums_the_plans_of_the_rows_the_table_leaves_inconclusive(tmp_path, capsys):
+    synthetic_export(tmp_path, {**S0, ("mb_on", 2000): -35.5}, seeds=3, episodes=2)  # a pilot too small to decide
+    assert power.main(["--results", str(tmp_path), "--scale", "paper", "--inconclusive"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    planned = [ln.split("\t") for ln in lines if "\tpilot " in ln]
+    data = verdicts.Results(tmp_path, "paper")
+    open_rows = [r.comparison for r in verdicts.evaluate(data) if r.verdict == "inconclusive" and r.result]
+    assert [p[1] for p in planned] == [c.label for c in open_rows] and len(open_rows) == 2  # the decided: gone
+    found = [power.advise_on(data, c, data.paired(c)) for c in open_rows]
+    assert [p[3] for p in planned] == [f.text for f in found] and all(f.hours > 0 for f in found)
+    assert "7 seeds x 2 ep" in found[1].text  # mb_on: the fewest seeds, where more lose power again (df 1)
+    assert lines[-1] == power.total(found)
+    assert lines[-1].startswith(f"# in all: ~{sum(f.hours for f in found):.0f} trial-hours for the 2 rows")
+
+
 def test_descriptives_show_a_row_as_the_table_decides_it_so_a_running_follow_up_stays_unseen(tmp_path):
     synthetic_export(tmp_path, {("tom", 0): -26.0, ("mb_off", 0): -29.0}, episodes=20)
     row = verdicts.Comparison("x", "tom beats mb_off", verdicts.Arm("tom", 0), verdicts.Arm("mb_off", 0),

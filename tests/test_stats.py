@@ -242,6 +242,12 @@ def test_the_episode_curves_are_fitted_to_the_benchmarks_measurements_and_cover_
     assert power.curve_of("ppo", committed) is None  # a policy's rollouts: linear
 
 
+def test_the_fewest_seeds_are_found_where_power_rises_and_falls_again_with_more_seeds():
+    comp = Components(seed=1.78, episode=0.152, residual=0.192)  # at 2 episodes the df falls to 1 with many seeds
+    assert power.power(comp, 7, 2, "equivalence") >= 0.8 > power.power(comp, 200, 2, "equivalence")
+    assert power.seeds_needed(comp, 2, "equivalence") == 7 and power.power(comp, 6, 2, "equivalence") < 0.8
+
+
 def test_where_neither_more_seeds_nor_more_episodes_alone_suffice_the_cheapest_design_has_more_of_both():
     comp = Components(seed=16.0, episode=400.0, residual=100.0)  # 50 episodes leave sd 2.8; 5 seeds leave sd 1.8
     pl = power.plan(comp, 5, 50, "superiority", max_seeds=10**6, max_episodes=10**7)
@@ -266,6 +272,11 @@ def test_a_design_with_more_of_both_is_offered_where_it_costs_less_than_either_a
     dear = power.TrialCost(fixed=1000.0, per_episode=0.5)  # a trial trains for 1000 s: more episodes alone win
     assert power.advise(comp, 5, 50, "superiority", dear, dear) == \
         "56 seeds x 50 ep (~29 trial-h), or 5 seeds x 447 ep (~3.4 trial-h)"
+    assert power.advice(comp, 5, 50, "superiority", cheap, cheap).hours == pytest.approx(0.31, abs=0.005)  # both
+    assert power.advice(comp, 5, 50, "superiority", dear, dear).hours == pytest.approx(3.4, abs=0.05)  # the cheaper
+    assert power.total([power.advice(comp, 5, 50, "superiority", c, c) for c in (cheap, dear)] + [None]) == \
+        "# in all: ~4 trial-hours for the 2 rows with a priced plan (2 of them need new trials); 1 rows have no " \
+        "priced plan (beyond these bounds, or one seed)"
 
 
 @pytest.mark.parametrize("kind, effect", [("superiority", 1.0), ("equivalence", 0.0)])
