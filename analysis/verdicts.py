@@ -191,7 +191,9 @@ def _comparisons() -> list[Comparison]:
                    Arm("tom", M, sweep=one), Arm("tom", 0, sweep=one),
                    follow_up="ablation_starts_episodes"),  # more test episodes at the same seeds
         Comparison("S", "(Finding 3 with a single warm start) MB-ON fails to improve", Arm("mb_on", M, sweep=one),
-                   Arm("mb_on", 0, sweep=one), "equivalence"),
+                   Arm("mb_on", 0, sweep=one), "equivalence",
+                   # more seeds: 209 at 50 test episodes (sweeps/sweep/ablation_starts_mb_on.yaml)
+                   follow_up="ablation_starts_mb_on", follow_up_seeds=209),
         Comparison("S", "(Finding 4 with a single warm start) MB-I improves with data", Arm("mb_i", M, sweep=one),
                    Arm("mb_i", 0, sweep=one)),
         Comparison("S", "(Finding 4 with a single warm start) MB-I gets up to the ToM performance",

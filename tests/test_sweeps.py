@@ -48,7 +48,7 @@ def members(db: Path, parent: str) -> dict[str, str]:
 def test_there_is_a_sweep_per_figure_per_ablation_and_per_powered_follow_up():
     assert SWEEPS == ["ablation_horizon", "ablation_horizon_episodes", "ablation_offpolicy", "ablation_offpolicy_mb_off",
                       "ablation_starts",
-                      "ablation_starts_episodes", "ablation_starts_mb_i", "aggressive",
+                      "ablation_starts_episodes", "ablation_starts_mb_i", "ablation_starts_mb_on", "aggressive",
                       "s0", "s0_episodes", "s0_mb_off",
                       "s0_ppo", "s0_unbounded", "simmods", "simmods_bounded", "simmods_seeds", "transfer",
                       "transfer_bounded", "transfer_episodes"]
@@ -140,6 +140,22 @@ def test_the_ablation_starts_mb_i_follow_up_runs_row_s_mb_i_against_tom_at_53_se
     [row] = [c for c in COMPARISONS if c.follow_up == "ablation_starts_mb_i"]  # decided there only at its full size
     assert (row.a.learner, row.b.learner, row.a.sweep, row.kind, row.follow_up_seeds, row.follow_up_episodes) \
         == ("mb_i", "tom", "ablation_starts", "equivalence", 53, 187)
+
+
+def test_the_ablation_starts_mb_on_follow_up_runs_row_s_mb_on_at_209_seeds_and_reuses_the_pilots_first_five():
+    params, _ = swept("ablation_starts_mb_on", "paper")
+    assert (params["human"], params["learner"], params["n_samples"], params["seed"], params["planner.starts"]) == \
+        ("default", "mb_on", "2000,0", "range(209)", "[warm]")
+    assert list(params).index("seed") < list(params).index("n_samples")  # a seed's two arms run next to each other
+    same = ["learner=mb_on", "n_samples=0", "seed=4", "scale=paper", "planner.starts=[warm]"]
+    follow_up = composed("+sweep=ablation_starts_mb_on", *same)
+    assert follow_up["blind"] is True and follow_up["n_test_episodes"] == 50
+    assert trial_hash(follow_up) == trial_hash(composed("+sweep=ablation_starts", *same))  # the pilot's trial
+    from analysis.verdicts import COMPARISONS
+
+    [row] = [c for c in COMPARISONS if c.follow_up == "ablation_starts_mb_on"]  # decided there at all 209 seeds
+    assert (row.a.learner, row.b.learner, row.a.sweep, row.kind, row.follow_up_seeds, row.follow_up_episodes) \
+        == ("mb_on", "mb_on", "ablation_starts", "equivalence", 209, None)
 
 
 def test_the_transfer_bounded_follow_up_runs_finding_7s_bounded_controls_row_at_102_seeds_and_226_episodes():
