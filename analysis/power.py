@@ -352,13 +352,14 @@ def powered(paired, kind: str, margin: float = MARGIN, alpha: float = ALPHA, tar
     return comp is not None and power(comp, max(paired.n_seeds), paired.episodes, kind, margin, alpha=alpha) >= target
 
 
-def total(advice: list[Advice | None]) -> str:
-    """The closing line: the summed trial-hours of the rows' cheapest designs, and the rows left out of the sum."""
-    hours = [a.hours for a in advice if a is not None and a.hours is not None]
-    unpriced = sum(a is None or a.hours is None for a in advice)
+def total(plans: list[Advice | None]) -> str:
+    """The closing line: the summed trial-hours of the rows' cheapest designs (None: a row without a plan), and
+    the rows left out of the sum."""
+    hours = [a.hours for a in plans if a is not None and a.hours is not None]
+    unpriced = sum(a is None or a.hours is None for a in plans)
     return (f"# in all: ~{sum(hours):.0f} trial-hours for the {len(hours)} rows with a priced plan "
             f"({sum(h > 0 for h in hours)} of them need new trials); {unpriced} rows have no priced plan "
-            "(beyond these bounds, or one seed)")
+            "(beyond these bounds, one seed, or no pilot)")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -390,6 +391,7 @@ def main(argv: list[str] | None = None) -> int:
             paired = data.paired(c)
         except (LookupError, ValueError) as e:
             print(f"{c.finding}\t{c.label}\tno pilot: {e}")
+            shown.append(None)
             continue
         if args.inconclusive and compare(paired, c.kind, args.margin).verdict != INCONCLUSIVE:
             continue

@@ -276,7 +276,7 @@ def test_a_design_with_more_of_both_is_offered_where_it_costs_less_than_either_a
     assert power.advice(comp, 5, 50, "superiority", dear, dear).hours == pytest.approx(3.4, abs=0.05)  # the cheaper
     assert power.total([power.advice(comp, 5, 50, "superiority", c, c) for c in (cheap, dear)] + [None]) == \
         "# in all: ~4 trial-hours for the 2 rows with a priced plan (2 of them need new trials); 1 rows have no " \
-        "priced plan (beyond these bounds, or one seed)"
+        "priced plan (beyond these bounds, one seed, or no pilot)"
 
 
 @pytest.mark.parametrize("kind, effect", [("superiority", 1.0), ("equivalence", 0.0)])
