@@ -136,9 +136,12 @@ def _comparisons() -> list[Comparison]:
     # model-based learner at its largest size against PPO at its largest budget (10^6 env steps at paper scale)
     c += [Comparison("5", "PPO, with orders of magnitude more data, does not match the model-based methods",
                      Arm(learner, M), Arm("ppo", M, sweep="s0_ppo")) for learner in ("tom", "mb_off", "mb_on", "mb_i")]
-    for h in SIMMODS:  # bounded_controls' is followed up with the 78 seeds x 329 episodes the power helper asked for
-        more = {"follow_up": "simmods_bounded", "follow_up_seeds": 78, "follow_up_episodes": 329} \
-            if h == "bounded_controls" else {}
+    # bounded_controls' is followed up with the 78 seeds x 329 episodes the power helper asked for, panicking's with
+    # its 1195 seeds (sweeps/sweep/simmods_bounded.yaml, simmods_panicking.yaml)
+    initially = {"bounded_controls": {"follow_up": "simmods_bounded", "follow_up_seeds": 78, "follow_up_episodes": 329},
+                 "panicking": {"follow_up": "simmods_panicking", "follow_up_seeds": 1195}}
+    for h in SIMMODS:
+        more = initially.get(h, {})
         c.append(Comparison("6", "ToM performs better initially across the board",
                             Arm("tom", 0, h, "simmods"), Arm("mb_i", 0, h, "simmods"), **more))
     for h in SIMMODS:  # nonisotropic's is followed up with the 98 seeds the power helper asked for
@@ -151,10 +154,12 @@ def _comparisons() -> list[Comparison]:
         Comparison("6", "against the aggressive human the black box fails to improve",
                    Arm("mb_i", M, "aggressive", "aggressive"), Arm("mb_i", 0, "aggressive", "aggressive"), "equivalence"),
     ]
-    # bounded_controls' is followed up with the 102 seeds x 226 episodes the power helper asked for (transfer_bounded)
+    # bounded_controls' is followed up with the 102 seeds x 226 episodes the power helper asked for, panicking's with
+    # its 5551 test episodes at the pilot's seeds (sweeps/sweep/transfer_bounded.yaml, transfer_panicking.yaml)
+    better = {"bounded_controls": {"follow_up": "transfer_bounded", "follow_up_seeds": 102, "follow_up_episodes": 226},
+              "panicking": {"follow_up": "transfer_panicking", "follow_up_episodes": 5551}}
     for h in TRANSFER_BETTER:
-        more = {"follow_up": "transfer_bounded", "follow_up_seeds": 102, "follow_up_episodes": 226} \
-            if h == "bounded_controls" else {}
+        more = better.get(h, {})
         c.append(Comparison("7", "trained on the original human, ToM does better against this one",
                             Arm("tom", M, h, "transfer", "default"), Arm("mb_i", M, h, "transfer", "default"), **more))
     # Three of these rows are followed up with more test episodes at the same seeds (sweeps/sweep/transfer_episodes.yaml),
@@ -195,7 +200,9 @@ def _comparisons() -> list[Comparison]:
                    # more seeds: 209 at 50 test episodes (sweeps/sweep/ablation_starts_mb_on.yaml)
                    follow_up="ablation_starts_mb_on", follow_up_seeds=209),
         Comparison("S", "(Finding 4 with a single warm start) MB-I improves with data", Arm("mb_i", M, sweep=one),
-                   Arm("mb_i", 0, sweep=one)),
+                   Arm("mb_i", 0, sweep=one),
+                   # more of both: 121 seeds x 200 test episodes (sweeps/sweep/ablation_starts_mb_i_gain.yaml)
+                   follow_up="ablation_starts_mb_i_gain", follow_up_seeds=121, follow_up_episodes=200),
         Comparison("S", "(Finding 4 with a single warm start) MB-I gets up to the ToM performance",
                    Arm("mb_i", M, sweep=one), Arm("tom", M, sweep=one), "equivalence",
                    # more of both: 53 seeds x 187 test episodes (sweeps/sweep/ablation_starts_mb_i.yaml)

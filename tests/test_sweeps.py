@@ -48,10 +48,10 @@ def members(db: Path, parent: str) -> dict[str, str]:
 def test_there_is_a_sweep_per_figure_per_ablation_and_per_powered_follow_up():
     assert SWEEPS == ["ablation_horizon", "ablation_horizon_episodes", "ablation_offpolicy", "ablation_offpolicy_mb_off",
                       "ablation_starts",
-                      "ablation_starts_episodes", "ablation_starts_mb_i", "ablation_starts_mb_on", "aggressive",
-                      "s0", "s0_episodes", "s0_mb_off",
-                      "s0_ppo", "s0_unbounded", "simmods", "simmods_bounded", "simmods_seeds", "transfer",
-                      "transfer_bounded", "transfer_episodes"]
+                      "ablation_starts_episodes", "ablation_starts_mb_i", "ablation_starts_mb_i_gain",
+                      "ablation_starts_mb_on", "aggressive", "s0", "s0_episodes", "s0_mb_off",
+                      "s0_ppo", "s0_unbounded", "simmods", "simmods_bounded", "simmods_panicking", "simmods_seeds",
+                      "transfer", "transfer_bounded", "transfer_episodes", "transfer_panicking"]
 
 
 @pytest.mark.parametrize("scale", ["smoke", "paper"])
@@ -156,6 +156,55 @@ def test_the_ablation_starts_mb_on_follow_up_runs_row_s_mb_on_at_209_seeds_and_r
     [row] = [c for c in COMPARISONS if c.follow_up == "ablation_starts_mb_on"]  # decided there at all 209 seeds
     assert (row.a.learner, row.b.learner, row.a.sweep, row.kind, row.follow_up_seeds, row.follow_up_episodes) \
         == ("mb_on", "mb_on", "ablation_starts", "equivalence", 209, None)
+
+
+def test_the_ablation_starts_mb_i_gain_follow_up_runs_row_s_mb_i_improves_at_121_seeds_and_200_episodes():
+    params, _ = swept("ablation_starts_mb_i_gain", "paper")
+    assert (params["human"], params["learner"], params["n_samples"], params["seed"], params["n_test_episodes"],
+            params["planner.starts"]) == ("default", "mb_i", "2000,0", "range(121)", "200", "[warm]")
+    assert list(params).index("seed") < list(params).index("n_samples")  # a seed's two arms run next to each other
+    same = ["learner=mb_i", "n_samples=0", "seed=4", "scale=paper", "planner.starts=[warm]"]
+    follow_up = composed("+sweep=ablation_starts_mb_i_gain", *same, "n_test_episodes=50")
+    assert follow_up["blind"] is True
+    assert trial_hash(follow_up) == trial_hash(composed("+sweep=ablation_starts", *same))  # the pilot's trial at 50
+    from analysis.verdicts import COMPARISONS
+
+    [row] = [c for c in COMPARISONS if c.follow_up == "ablation_starts_mb_i_gain"]
+    assert (row.a.learner, row.a.n_samples, row.b.learner, row.b.n_samples, row.a.sweep, row.kind) == \
+        ("mb_i", "max", "mb_i", 0, "ablation_starts", "superiority")
+    assert (row.follow_up_seeds, row.follow_up_episodes) == (121, 200)
+
+
+def test_the_simmods_panicking_follow_up_runs_finding_6s_panicking_row_at_n_0_with_1195_seeds():
+    params, _ = swept("simmods_panicking", "paper")
+    assert (params["human"], params["learner"], params["n_samples"], params["seed"]) == \
+        ("panicking", "mb_i,tom", "0", "range(1195)")
+    assert list(params).index("seed") < list(params).index("learner")  # a seed's two arms run next to each other
+    same = ["human=panicking", "learner=mb_i", "n_samples=0", "seed=4", "scale=paper"]
+    follow_up = composed("+sweep=simmods_panicking", *same)
+    assert follow_up["blind"] is True and follow_up["n_test_episodes"] == 50
+    assert trial_hash(follow_up) == trial_hash(composed("+sweep=simmods", *same))  # seeds 0-4: simmods' trials
+    from analysis.verdicts import COMPARISONS
+
+    [row] = [c for c in COMPARISONS if c.follow_up == "simmods_panicking"]  # decided there at all 1195 seeds
+    assert (row.finding, row.a.learner, row.b.learner, row.a.n_samples, row.a.human, row.follow_up_seeds,
+            row.follow_up_episodes) == ("6", "tom", "mb_i", 0, "panicking", 1195, None)
+
+
+def test_the_transfer_panicking_follow_up_runs_finding_7s_panicking_row_at_5551_episodes():
+    params, _ = swept("transfer_panicking", "paper")
+    assert (params["human"], params["learner"], params["n_samples"], params["seed"], params["n_test_episodes"]) == \
+        ("panicking", "tom,mb_i", "2000", "range(5)", "5551")
+    same = ["human=panicking", "learner=tom", "n_samples=2000", "seed=4", "scale=paper"]
+    follow_up = composed("+sweep=transfer_panicking", *same, "n_test_episodes=50")
+    assert follow_up["blind"] is True and follow_up["train_human"]["name"] == "default"  # the s0 models
+    assert trial_hash(follow_up) == trial_hash(composed("+sweep=transfer", *same))  # the pilot's trial at 50
+    from analysis.verdicts import COMPARISONS
+
+    [row] = [c for c in COMPARISONS if c.follow_up == "transfer_panicking"]
+    assert (row.finding, row.a.learner, row.b.learner, row.a.human, row.a.train_human, row.a.sweep) == \
+        ("7", "tom", "mb_i", "panicking", "default", "transfer")
+    assert (row.follow_up_seeds, row.follow_up_episodes) == (None, 5551)
 
 
 def test_the_transfer_bounded_follow_up_runs_finding_7s_bounded_controls_row_at_102_seeds_and_226_episodes():
