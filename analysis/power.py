@@ -79,10 +79,13 @@ def _holds(kind: str, effect: float, margin: float) -> bool:
 
 
 def _smallest(ok, lo: int, hi: int, grid: int = 64) -> int | None:
-    """The smallest n in [lo, hi] with ok(n) (None: none on the search). Power is not monotone everywhere: with
+    """The smallest n in [lo, hi] with ok(n) the search finds (None: none). Power is not monotone everywhere: with
     few episodes, more seeds shrink the seeds' share of the variance until Satterthwaite's df falls to the
     episodes' and the t's critical value grows, so power can rise and fall again. A geometric grid finds the first
-    n that is ok, then bisection the smallest since the grid point before it."""
+    n that is ok, then bisection the smallest since the grid point before it (a window narrower than the grid's
+    step, about 17% near the top, can be missed)."""
+    if hi < lo:
+        return None
     points = sorted({lo, hi, *(int(round(x)) for x in np.geomspace(lo, hi, grid))})
     first = next((i for i, n in enumerate(points) if ok(n)), None)
     if first is None:
@@ -357,14 +360,18 @@ def total(plans: list[Advice | None]) -> str:
     the rows left out of the sum."""
     hours = [a.hours for a in plans if a is not None and a.hours is not None]
     unpriced = sum(a is None or a.hours is None for a in plans)
-    return (f"# in all: ~{sum(hours):.0f} trial-hours for the {len(hours)} rows with a priced plan "
-            f"({sum(h > 0 for h in hours)} of them need new trials); {unpriced} rows have no priced plan "
-            "(beyond these bounds, one seed, or no pilot)")
+    return (f"# in all: ~{sum(hours):.0f} trial-hours for the {_rows(len(hours))} with a priced plan "
+            f"({sum(h > 0 for h in hours)} of them need new trials); {_rows(unpriced)} without one "
+            "(beyond these bounds, one seed, no pilot, or an unknown trial cost)")
+
+
+def _rows(n: int) -> str:
+    return f"{n} row" + ("" if n == 1 else "s")
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Print the seeds and episodes every comparison of the verdict table needs, from an export as the pilot, and
-    the total trial-hours of the plans."""
+    """Print the seeds and episodes every comparison of the verdict table needs, from an export as the pilot (with
+    --inconclusive: only the rows it leaves open, and the total trial-hours of their plans)."""
     from analysis import verdicts
 
     p = argparse.ArgumentParser(prog="python -m analysis.power", description=main.__doc__)
@@ -399,7 +406,8 @@ def main(argv: list[str] | None = None) -> int:
                           max_episodes=args.max_episodes)
         shown.append(found)
         print(f"{c.finding}\t{c.label}\tpilot {paired.describe()}\t{found.text if found else 'pilot has one seed'}")
-    print(total(shown))
+    if args.inconclusive:  # the sum of the open rows' plans (over every row it would add up decided ones too)
+        print(total(shown))
     return 0
 
 

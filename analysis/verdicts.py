@@ -155,9 +155,9 @@ def _comparisons() -> list[Comparison]:
                    Arm("mb_i", M, "aggressive", "aggressive"), Arm("mb_i", 0, "aggressive", "aggressive"), "equivalence"),
     ]
     # bounded_controls' is followed up with the 102 seeds x 226 episodes the power helper asked for, panicking's with
-    # its 5551 test episodes at the pilot's seeds (sweeps/sweep/transfer_bounded.yaml, transfer_panicking.yaml)
+    # its 5551 test episodes at the pilot's seeds (sweeps/sweep/transfer_bounded.yaml, transfer_panicking_episodes.yaml)
     better = {"bounded_controls": {"follow_up": "transfer_bounded", "follow_up_seeds": 102, "follow_up_episodes": 226},
-              "panicking": {"follow_up": "transfer_panicking", "follow_up_episodes": 5551}}
+              "panicking": {"follow_up": "transfer_panicking_episodes", "follow_up_episodes": 5551}}
     for h in TRANSFER_BETTER:
         more = better.get(h, {})
         c.append(Comparison("7", "trained on the original human, ToM does better against this one",

@@ -454,7 +454,8 @@ def test_the_power_helper_sums_the_plans_of_the_rows_the_table_leaves_inconclusi
     assert "7 seeds x 2 ep" in found[1].text  # mb_on: the fewest seeds, where more lose power again (df 1)
     missing = sum("\tno pilot: " in ln for ln in lines)  # the sweeps this export lacks (s0_ppo, simmods, ...)
     assert missing > 0 and lines[-1] == power.total(found + [None] * missing)
-    assert lines[-1].endswith(f"; {missing} rows have no priced plan (beyond these bounds, one seed, or no pilot)")
+    assert lines[-1].endswith(f"; {missing} rows without one (beyond these bounds, one seed, no pilot, or an "
+                              "unknown trial cost)")
     assert lines[-1].startswith(f"# in all: ~{sum(f.hours for f in found):.0f} trial-hours for the 2 rows")
 
 

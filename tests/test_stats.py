@@ -246,6 +246,10 @@ def test_the_fewest_seeds_are_found_where_power_rises_and_falls_again_with_more_
     comp = Components(seed=1.78, episode=0.152, residual=0.192)  # at 2 episodes the df falls to 1 with many seeds
     assert power.power(comp, 7, 2, "equivalence") >= 0.8 > power.power(comp, 200, 2, "equivalence")
     assert power.seeds_needed(comp, 2, "equivalence") == 7 and power.power(comp, 6, 2, "equivalence") < 0.8
+    tight = Components(seed=0.01, episode=0.01, residual=0.01)
+    assert power.seeds_needed(tight, 50, "equivalence") == 2  # the grid's first point already suffices
+    assert power.seeds_needed(comp, 2, "equivalence", max_seeds=6) is None  # none of 2..6 does
+    assert power.seeds_needed(comp, 50, "equivalence", max_seeds=1) is None  # an empty search
 
 
 def test_where_neither_more_seeds_nor_more_episodes_alone_suffice_the_cheapest_design_has_more_of_both():
@@ -275,8 +279,8 @@ def test_a_design_with_more_of_both_is_offered_where_it_costs_less_than_either_a
     assert power.advice(comp, 5, 50, "superiority", cheap, cheap).hours == pytest.approx(0.31, abs=0.005)  # both
     assert power.advice(comp, 5, 50, "superiority", dear, dear).hours == pytest.approx(3.4, abs=0.05)  # the cheaper
     assert power.total([power.advice(comp, 5, 50, "superiority", c, c) for c in (cheap, dear)] + [None]) == \
-        "# in all: ~4 trial-hours for the 2 rows with a priced plan (2 of them need new trials); 1 rows have no " \
-        "priced plan (beyond these bounds, one seed, or no pilot)"
+        "# in all: ~4 trial-hours for the 2 rows with a priced plan (2 of them need new trials); 1 row without one " \
+        "(beyond these bounds, one seed, no pilot, or an unknown trial cost)"
 
 
 @pytest.mark.parametrize("kind, effect", [("superiority", 1.0), ("equivalence", 0.0)])

@@ -51,7 +51,7 @@ def test_there_is_a_sweep_per_figure_per_ablation_and_per_powered_follow_up():
                       "ablation_starts_episodes", "ablation_starts_mb_i", "ablation_starts_mb_i_gain",
                       "ablation_starts_mb_on", "aggressive", "s0", "s0_episodes", "s0_mb_off",
                       "s0_ppo", "s0_unbounded", "simmods", "simmods_bounded", "simmods_panicking", "simmods_seeds",
-                      "transfer", "transfer_bounded", "transfer_episodes", "transfer_panicking"]
+                      "transfer", "transfer_bounded", "transfer_episodes", "transfer_panicking_episodes"]
 
 
 @pytest.mark.parametrize("scale", ["smoke", "paper"])
@@ -192,16 +192,17 @@ def test_the_simmods_panicking_follow_up_runs_finding_6s_panicking_row_at_n_0_wi
 
 
 def test_the_transfer_panicking_follow_up_runs_finding_7s_panicking_row_at_5551_episodes():
-    params, _ = swept("transfer_panicking", "paper")
+    params, _ = swept("transfer_panicking_episodes", "paper")
     assert (params["human"], params["learner"], params["n_samples"], params["seed"], params["n_test_episodes"]) == \
         ("panicking", "tom,mb_i", "2000", "range(5)", "5551")
+    assert list(params).index("seed") < list(params).index("learner")  # a seed's two arms run next to each other
     same = ["human=panicking", "learner=tom", "n_samples=2000", "seed=4", "scale=paper"]
-    follow_up = composed("+sweep=transfer_panicking", *same, "n_test_episodes=50")
+    follow_up = composed("+sweep=transfer_panicking_episodes", *same, "n_test_episodes=50")
     assert follow_up["blind"] is True and follow_up["train_human"]["name"] == "default"  # the s0 models
     assert trial_hash(follow_up) == trial_hash(composed("+sweep=transfer", *same))  # the pilot's trial at 50
     from analysis.verdicts import COMPARISONS
 
-    [row] = [c for c in COMPARISONS if c.follow_up == "transfer_panicking"]
+    [row] = [c for c in COMPARISONS if c.follow_up == "transfer_panicking_episodes"]
     assert (row.finding, row.a.learner, row.b.learner, row.a.human, row.a.train_human, row.a.sweep) == \
         ("7", "tom", "mb_i", "panicking", "default", "transfer")
     assert (row.follow_up_seeds, row.follow_up_episodes) == (None, 5551)

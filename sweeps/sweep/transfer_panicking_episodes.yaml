@@ -9,7 +9,7 @@
 # are the s0 ones of each seed (data and training against train_human, the default human), trained here where the
 # cache lacks them. Seed outermost, so that each seed's two arms run next to each other; analysis/verdicts.py
 # decides the row from this sweep alone once it holds both arms at every seed the row pairs (Results.followed_up).
-#   python -m hri_bench -m +sweep=transfer_panicking [scale=paper]
+#   python -m hri_bench -m +sweep=transfer_panicking_episodes [scale=paper]
 defaults:
   - /scale: smoke
   - /human@train_human: default
