@@ -99,6 +99,35 @@ def test_the_horizon_follow_up_is_the_oracle_trial_of_the_horizon_ablation_on_mo
     assert follow_up["human"]["horizon"] == 10 and trial_hash(follow_up) == trial_hash(pilot)  # the same trial
 
 
+def _followed_up_rows() -> list:
+    from analysis.verdicts import COMPARISONS
+
+    # transfer_episodes runs two of its three rows at sizes given on the command line (sweeps/README.md), not in
+    # its file: those two are left out here
+    return [c for c in COMPARISONS if c.follow_up and not (c.follow_up == "transfer_episodes" and
+                                                            c.follow_up_episodes != 102)]
+
+
+@pytest.mark.parametrize("row", _followed_up_rows(), ids=lambda c: f"{c.follow_up}:{c.a.learner}-{c.b.learner}")
+def test_every_follow_up_sweep_runs_its_rows_arms_at_the_size_the_row_declares(row):
+    params, cfg = swept(row.follow_up, "paper")
+    pilot, pilot_cfg = swept(row.a.sweep, "paper")
+    if row.follow_up_seeds:  # the row waits for all of them (Comparison.follow_up_seeds)
+        assert params["seed"] == f"range({row.follow_up_seeds})"
+    if row.follow_up_episodes:
+        assert params["n_test_episodes"] == str(row.follow_up_episodes)
+    arms = [row.a] if row.follow_up_b else [row.a, row.b]  # b runs in another follow-up (row O's n = 0 arm)
+    for arm in arms:
+        assert arm.learner in params["learner"].split(",")
+        assert arm.human in params.get("human", cfg["human"]["name"]).split(",")
+        if isinstance(arm.n_samples, int) and "n_samples" in params:
+            assert str(arm.n_samples) in params["n_samples"].split(",")
+    trained_on = [(c.get("train_human") or {}).get("name") for c in (cfg, pilot_cfg)]
+    assert trained_on[0] == trained_on[1]  # transfer's: the default human
+    for key in set(pilot) - {"seed", "learner", "n_samples", "human", "n_test_episodes"}:
+        assert params[key] == pilot[key], key  # e.g. planner.starts: the pilot's planner
+
+
 def test_the_simmods_seeds_follow_up_runs_nonisotropics_row_at_98_seeds_and_reuses_simmods_first_five():
     params, _ = swept("simmods_seeds", "paper")
     assert (params["human"], params["learner"], params["n_samples"], params["seed"]) == \
