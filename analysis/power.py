@@ -328,15 +328,6 @@ def advice(comp: Components | None, seeds: int, episodes: int, kind: str, a: Tri
     return Advice(text, min(alone, default=None))
 
 
-def advise(comp: Components | None, seeds: int, episodes: int, kind: str, a: TrialCost, b: TrialCost,
-           margin: float = MARGIN, effect: float | None = None, alpha: float = ALPHA, target: float = POWER,
-           seedless: bool = False, max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES) -> str | None:
-    """`advice`'s line alone (None: no pilot with two seeds)."""
-    found = advice(comp, seeds, episodes, kind, a, b, margin, effect, alpha, target, seedless, max_seeds,
-                   max_episodes)
-    return found.text if found else None
-
-
 def advise_on(data, c, paired, margin: float = MARGIN, effect: float | None = None, alpha: float = ALPHA,
               target: float = POWER, max_seeds: int = MAX_SEEDS, max_episodes: int = MAX_EPISODES) -> Advice | None:
     """`advice` for a verdict row: comparison `c` of `data` (verdicts.Results), paired as `paired`, its arms'

@@ -385,8 +385,8 @@ def evaluate(data: Results, comparisons: list[Comparison] = COMPARISONS, margin:
         result = compare(paired, c.kind, margin, alpha, n_resamples)
         note = ""
         if result.verdict == INCONCLUSIVE:
-            plan = power.advise_on(data, c, paired, margin, alpha=alpha, target=target)
-            plan = plan.text if plan else None
+            found = power.advise_on(data, c, paired, margin, alpha=alpha, target=target)
+            plan = found.text if found else None
             note = f"{target:.0%} power needs {plan}" if plan else "needs at least 2 seeds per arm for a test"
             if plan and power.powered(paired, c.kind, margin, alpha, target):
                 # the row already has the planned size: say so, and at which true difference it was planned

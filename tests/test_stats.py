@@ -264,17 +264,17 @@ def test_where_neither_more_seeds_nor_more_episodes_alone_suffice_the_cheapest_d
     costs = [power.design_hours(tom, tom, s, max(e, 50), 5, 50) for s in grid
              if (e := power.episodes_needed(comp, s, "superiority")) is not None]
     assert both.hours == min(costs) and len(costs) > 3
-    line = power.advise(comp, 5, 50, "superiority", tom, tom)
+    line = power.advice(comp, 5, 50, "superiority", tom, tom).text
     assert line.endswith(f"; both: {both.describe()}") and line.startswith("> 200 seeds at 50 ep, or > 2000 ep")
 
 
 def test_a_design_with_more_of_both_is_offered_where_it_costs_less_than_either_alone():
     comp = Components(seed=1.0, episode=20.0, residual=200.0)  # either alone can do it: 56 seeds, or 447 episodes
     cheap = power.TrialCost(fixed=1.0, per_episode=0.5)  # re-running a trial costs little
-    assert power.advise(comp, 5, 50, "superiority", cheap, cheap) == \
+    assert power.advice(comp, 5, 50, "superiority", cheap, cheap).text == \
         "56 seeds x 50 ep (~0.74 trial-h), or 5 seeds x 447 ep (~0.62 trial-h); both: 10 seeds x 110 ep (~0.31 trial-h)"
     dear = power.TrialCost(fixed=1000.0, per_episode=0.5)  # a trial trains for 1000 s: more episodes alone win
-    assert power.advise(comp, 5, 50, "superiority", dear, dear) == \
+    assert power.advice(comp, 5, 50, "superiority", dear, dear).text == \
         "56 seeds x 50 ep (~29 trial-h), or 5 seeds x 447 ep (~3.4 trial-h)"
     assert power.advice(comp, 5, 50, "superiority", cheap, cheap).hours == pytest.approx(0.31, abs=0.005)  # both
     assert power.advice(comp, 5, 50, "superiority", dear, dear).hours == pytest.approx(3.4, abs=0.05)  # the cheaper
