@@ -147,6 +147,42 @@ def test_a_sweep_continues_on_a_new_machine_from_the_export(store, tmp_path):
 
 
 @pytest.mark.e2e
+def test_a_sweep_exported_while_it_runs_continues_from_that_export_when_its_machine_is_lost(tmp_path):
+    """A long sweep is exported (and committed) as it runs, so that a replaced machine loses only the trials
+    since: the export holds the finished trials, not the one running, and records the command as running
+    (its wall time unknown); the new machine's command skips the exported trials and its export adds to them."""
+    from hri_bench import tracking
+
+    results = tmp_path / "results"
+    lost = f"sqlite:///{tmp_path / 'lost.db'}"
+    parent = tracking.start_parent(lost, "hri_bench", "sweep s0 | smoke", {"sweep.overrides": "+sweep=s0"},
+                                   {"sweep": "s0", "scale": "smoke"})
+    _log_trial(lost, parent, "tom", 2, [-30.0, -31.0, -29.0])
+    tags = {"trial_hash": "tom0000000000003", "learner": "tom", "human": "default", "train_human": "default",
+            "scenario": "merge", "n_samples": "50", "seed": "3", "sweep": "s0", "scale": "smoke"}  # as the launcher
+    with tracking.trial_run(lost, "hri_bench", "tom | seed=3", tags, parent) as log:
+        tracking.note_trial(lost, parent, tags["trial_hash"], log.run_id)
+        assert export.main(["--tracking-uri", lost, "--out", str(results)]) == 0  # while seed 3 runs
+    meta = json.loads((results / "smoke" / "s0" / "sweep.json").read_text())
+    assert export.load_export(results, "s0", "smoke").frame["seed"].tolist() == [2]
+    assert (meta["parent_status"], meta["unfinished"], meta["complete"]) == ("RUNNING", 1, False)
+    assert [(r["status"], r["trials_run"], r["wall_min"]) for r in meta["runs"]] == [("RUNNING", 1, None)]
+    assert set(exported_trials(results)) == {"tom0000000000002"}  # what the next machine skips
+    # The machine is replaced before the sweep ends: its store is gone, the new command runs seed 3 again.
+    new = f"sqlite:///{tmp_path / 'new.db'}"
+    again = tracking.start_parent(new, "hri_bench", "sweep s0 | smoke", {"sweep.overrides": "+sweep=s0"},
+                                  {"sweep": "s0", "scale": "smoke"})
+    _log_trial(new, again, "tom", 3, [-20.0, -21.0, -19.0])
+    tracking.end_parent(new, again)
+    assert export.main(["--tracking-uri", new, "--out", str(results)]) == 0
+    meta = json.loads((results / "smoke" / "s0" / "sweep.json").read_text())
+    assert sorted(export.load_export(results, "s0", "smoke").frame["seed"]) == [2, 3]
+    assert [(r["status"], r["trials_run"]) for r in meta["runs"]] == [("RUNNING", 1), ("FINISHED", 1)]
+    minutes, complete = cost.wall_minutes(meta["runs"], done=2)  # the lost command's wall time is not known
+    assert minutes == meta["runs"][1]["wall_min"] and not complete
+
+
+@pytest.mark.e2e
 def test_trials_a_sweep_reused_from_another_sweeps_export_are_in_its_own_export(store, tmp_path):
     """A follow-up sweep whose first seeds are another sweep's committed trials (same trial hash, resumed from
     the export on a machine whose store lacks them): its export copies them, episodes and all."""
