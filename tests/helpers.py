@@ -160,3 +160,12 @@ def parents(db: Path) -> list[tuple[str, str]]:
     with sqlite3.connect(db) as c:
         return c.execute("SELECT r.run_uuid, r.status FROM runs r JOIN tags t ON t.run_uuid = r.run_uuid "
                          "AND t.key = 'hri_bench.kind' ORDER BY r.start_time").fetchall()
+
+
+def start_smoke_sweep(uri: str, sweep: str = "s0", overrides: str = "") -> str:
+    """A smoke sweep's parent run as the launcher starts it (`+sweep=<sweep>` and `overrides`); its run id."""
+    from hri_bench import tracking  # mlflow: only in the tests that log to a store
+
+    command = f"+sweep={sweep} {overrides}".strip()
+    return tracking.start_parent(uri, "hri_bench", f"sweep {sweep} | smoke", {"sweep.overrides": command},
+                                 {"sweep": sweep, "scale": "smoke"})

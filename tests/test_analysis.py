@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import start_smoke_sweep
 from omegaconf import OmegaConf
 
 from analysis import figures, panels, runner, style
@@ -173,8 +174,7 @@ def _store_a_sweep(uri: str) -> str:
     """A finished s0 sweep of two trials, logged as __main__ and the callback log them; returns the parent id."""
     from hri_bench import tracking
 
-    parent = tracking.start_parent(uri, "hri_bench", "sweep s0 | smoke", {"sweep.overrides": "+sweep=s0"},
-                                   {"sweep": "s0", "scale": "smoke"})
+    parent = start_smoke_sweep(uri)
     for learner, reward in (("tom", -30.0), ("mb_i", -35.0)):
         tags = {"trial_hash": learner, "learner": learner, "human": "default", "train_human": "default",
                 "scenario": "merge", "n_samples": "200", "seed": "0", "sweep": "s0", "scale": "smoke"}

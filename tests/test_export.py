@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from helpers import cli
+from helpers import cli, start_smoke_sweep
 from omegaconf import OmegaConf
 
 from analysis import __main__ as analysis_cli
@@ -97,15 +97,6 @@ def test_figures_are_drawn_from_the_export_on_a_machine_without_the_store(store,
     assert pd.read_csv(out / "s0.csv")["seeds"].tolist() == [2]
 
 
-def _start_sweep(uri: str, sweep: str = "s0", overrides: str = "") -> str:
-    """A smoke sweep's parent run as the launcher starts it (`+sweep=<sweep>` and `overrides`); its run id."""
-    from hri_bench import tracking
-
-    command = f"+sweep={sweep} {overrides}".strip()
-    return tracking.start_parent(uri, "hri_bench", f"sweep {sweep} | smoke", {"sweep.overrides": command},
-                                 {"sweep": sweep, "scale": "smoke"})
-
-
 def _trial_tags(learner: str, seed: int) -> dict[str, str]:
     """The tags the launcher gives a trial run of the smoke s0 sweep (its trial hash made up from learner, seed)."""
     return {"trial_hash": f"{learner}{seed:013d}", "learner": learner, "human": "default", "train_human": "default",
@@ -139,7 +130,7 @@ def test_a_sweep_continues_on_a_new_machine_from_the_export(store, tmp_path):
     assert {h: e.test_reward for h, e in first.items()} == pytest.approx(old.to_dict(), rel=1e-9)
     # The new machine's store holds only the trial it ran (the launcher skipped the exported ones).
     uri = f"sqlite:///{tmp_path / 'new.db'}"
-    parent = _start_sweep(uri)
+    parent = start_smoke_sweep(uri)
     _log_trial(uri, parent, "tom", 2, [-30.0, -31.0, -29.0])
     tracking.end_parent(uri, parent)
     assert export.main(["--tracking-uri", uri, "--out", str(results)]) == 0
@@ -168,7 +159,7 @@ def test_a_sweep_exported_while_it_runs_continues_from_that_export_when_its_mach
 
     results = tmp_path / "results"
     lost = f"sqlite:///{tmp_path / 'lost.db'}"
-    parent = _start_sweep(lost)
+    parent = start_smoke_sweep(lost)
     _log_trial(lost, parent, "tom", 2, [-30.0, -31.0, -29.0])
     tags = _trial_tags("tom", 3)
     with tracking.trial_run(lost, "hri_bench", "tom | seed=3", tags, parent) as log:
@@ -181,7 +172,7 @@ def test_a_sweep_exported_while_it_runs_continues_from_that_export_when_its_mach
     assert set(exported_trials(results)) == {"tom0000000000002"}  # what the next machine skips
     # The machine is replaced before the sweep ends: its store is gone, the new command runs seed 3 again.
     new = f"sqlite:///{tmp_path / 'new.db'}"
-    again = _start_sweep(new)
+    again = start_smoke_sweep(new)
     _log_trial(new, again, "tom", 3, [-20.0, -21.0, -19.0])
     tracking.end_parent(new, again)
     assert export.main(["--tracking-uri", new, "--out", str(results)]) == 0
@@ -203,7 +194,7 @@ def test_trials_a_sweep_reused_from_another_sweeps_export_are_in_its_own_export(
     s0 = results / "smoke" / "s0" / "trials.csv"
     reused = pd.read_csv(s0, dtype={"trial_hash": str})
     uri = f"sqlite:///{tmp_path / 'new.db'}"
-    parent = _start_sweep(uri, "s0_more")
+    parent = start_smoke_sweep(uri, "s0_more")
     for h, run in zip(reused["trial_hash"], reused["run_id"], strict=True):  # what the launcher records on a skip
         tracking.note_exported(uri, parent, h, f"/another/machine/results/smoke/s0/trials.csv:{run}")
     _log_trial(uri, parent, "tom", 2, [-30.0, -31.0, -29.0])
@@ -239,7 +230,7 @@ def test_an_export_holds_every_parent_run_of_a_sweep_not_only_the_latest(store, 
     db = tmp_path / "mlflow.db"
     shutil.copy(store.removeprefix("sqlite:///"), db)  # the store's parent run of two cv trials, then one more
     uri = f"sqlite:///{db}"
-    parent = _start_sweep(uri, overrides="learner=tom")
+    parent = start_smoke_sweep(uri, overrides="learner=tom")
     _log_trial(uri, parent, "tom", 2, [-30.0, -31.0, -29.0])
     tracking.end_parent(uri, parent)
     results = tmp_path / "results"
